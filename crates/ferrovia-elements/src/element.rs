@@ -9,12 +9,13 @@
 //! builder projects them with the body Jacobians, so elements never see
 //! generalized coordinates.
 
+use ferrovia_expr::{Scalar, Sym};
 use ferrovia_model::Point;
 
 pub type V3 = [f64; 3];
 
 #[inline]
-pub fn cross(a: V3, b: V3) -> V3 {
+pub fn cross<S: Scalar>(a: [S; 3], b: [S; 3]) -> [S; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -23,83 +24,100 @@ pub fn cross(a: V3, b: V3) -> V3 {
 }
 
 #[inline]
-pub fn dot(a: V3, b: V3) -> f64 {
+pub fn dot<S: Scalar>(a: [S; 3], b: [S; 3]) -> S {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 #[inline]
-pub fn add(a: V3, b: V3) -> V3 {
+pub fn add<S: Scalar>(a: [S; 3], b: [S; 3]) -> [S; 3] {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
 #[inline]
-pub fn sub(a: V3, b: V3) -> V3 {
+pub fn sub<S: Scalar>(a: [S; 3], b: [S; 3]) -> [S; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 #[inline]
-pub fn scale(a: V3, s: f64) -> V3 {
+pub fn scale<S: Scalar>(a: [S; 3], s: S) -> [S; 3] {
     [a[0] * s, a[1] * s, a[2] * s]
 }
 
-/// Body states of one evaluation (index = body index of the model).
-#[derive(Debug, Clone, Copy)]
-pub struct Kinematics<'a> {
-    /// Displacement u_b = (x, y, z, rx, ry, rz), nbody entries.
-    pub u: &'a [[f64; 6]],
-    /// Twist v_b = (v_cg, omega), nbody entries.
-    pub v: &'a [[f64; 6]],
+/// A constant vector in the scalar type of the evaluation.
+#[inline]
+pub fn konst<S: Scalar>(a: V3) -> [S; 3] {
+    [S::c(a[0]), S::c(a[1]), S::c(a[2])]
 }
 
-impl Kinematics<'_> {
+/// Body states of one evaluation (index = body index of the model), in
+/// numbers (`f64`) or, while tracing, in recorded values ([`Sym`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Kinematics<'a, S = f64> {
+    /// Displacement u_b = (x, y, z, rx, ry, rz), nbody entries.
+    pub u: &'a [[S; 6]],
+    /// Twist v_b = (v_cg, omega), nbody entries.
+    pub v: &'a [[S; 6]],
+}
+
+impl<S: Scalar> Kinematics<'_, S> {
     /// Displacement of a point (zero on the ground).
     #[inline]
-    pub fn displacement(&self, p: &Point) -> V3 {
+    pub fn displacement(&self, p: &Point) -> [S; 3] {
         match p.body {
-            None => [0.0; 3],
+            None => [S::c(0.0); 3],
             Some(b) => {
                 let u = &self.u[b];
-                add([u[0], u[1], u[2]], cross([u[3], u[4], u[5]], p.offset))
+                add(
+                    [u[0], u[1], u[2]],
+                    cross([u[3], u[4], u[5]], konst(p.offset)),
+                )
             }
         }
     }
 
     /// Velocity of a point (zero on the ground).
     #[inline]
-    pub fn velocity(&self, p: &Point) -> V3 {
+    pub fn velocity(&self, p: &Point) -> [S; 3] {
         match p.body {
-            None => [0.0; 3],
+            None => [S::c(0.0); 3],
             Some(b) => {
                 let v = &self.v[b];
-                add([v[0], v[1], v[2]], cross([v[3], v[4], v[5]], p.offset))
+                add(
+                    [v[0], v[1], v[2]],
+                    cross([v[3], v[4], v[5]], konst(p.offset)),
+                )
             }
         }
     }
 
     /// Angular velocity of a body.
     #[inline]
-    pub fn omega(&self, b: Option<usize>) -> V3 {
-        b.map_or([0.0; 3], |b| [self.v[b][3], self.v[b][4], self.v[b][5]])
+    pub fn omega(&self, b: Option<usize>) -> [S; 3] {
+        b.map_or([S::c(0.0); 3], |b| {
+            [self.v[b][3], self.v[b][4], self.v[b][5]]
+        })
     }
 
     /// Velocity of a body's centre of gravity.
     #[inline]
-    pub fn cg_velocity(&self, b: Option<usize>) -> V3 {
-        b.map_or([0.0; 3], |b| [self.v[b][0], self.v[b][1], self.v[b][2]])
+    pub fn cg_velocity(&self, b: Option<usize>) -> [S; 3] {
+        b.map_or([S::c(0.0); 3], |b| {
+            [self.v[b][0], self.v[b][1], self.v[b][2]]
+        })
     }
 }
 
 /// Per-body wrench accumulator: (force, moment about the centre of gravity).
-pub struct Wrenches<'a> {
-    pub w: &'a mut [[f64; 6]],
+pub struct Wrenches<'a, S = f64> {
+    pub w: &'a mut [[S; 6]],
 }
 
-impl Wrenches<'_> {
+impl<S: Scalar> Wrenches<'_, S> {
     /// Applies force `f` at point `p` (nothing happens on the ground).
     #[inline]
-    pub fn force_at(&mut self, p: &Point, f: V3) {
+    pub fn force_at(&mut self, p: &Point, f: [S; 3]) {
         if let Some(b) = p.body {
-            let m = cross(p.offset, f);
+            let m = cross(konst(p.offset), f);
             let w = &mut self.w[b];
             w[0] += f[0];
             w[1] += f[1];
@@ -112,7 +130,7 @@ impl Wrenches<'_> {
 
     /// Applies a pure moment to a body.
     #[inline]
-    pub fn torque(&mut self, b: Option<usize>, m: V3) {
+    pub fn torque(&mut self, b: Option<usize>, m: [S; 3]) {
         if let Some(b) = b {
             let w = &mut self.w[b];
             w[3] += m[0];
@@ -124,10 +142,18 @@ impl Wrenches<'_> {
 
 /// Everything an element may read during one evaluation.
 #[derive(Clone, Copy)]
-pub struct Context<'a> {
-    pub t: f64,
-    pub kin: Kinematics<'a>,
+pub struct Context<'a, S = f64> {
+    pub t: S,
+    pub kin: Kinematics<'a, S>,
     pub functions: &'a crate::functions::Functions,
+}
+
+/// An element kind that cannot be recorded for code generation yet.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("element `{element}` ({kind}) cannot be traced for code generation yet")]
+pub struct Untraceable {
+    pub element: String,
+    pub kind: &'static str,
 }
 
 /// An element whose forces are proportional to a constraint reaction: the
@@ -209,6 +235,33 @@ pub trait ForceElement: Send + Sync + std::fmt::Debug {
     /// those per unit normal reaction; [`ForceElement::finish`] completes `out`.
     fn apply(&self, cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]);
 
+    /// [`ForceElement::apply`] over recorded values, inside
+    /// `ferrovia_expr::trace` (code generation). Elements implement both
+    /// with one generic body; the default refuses.
+    fn trace(
+        &self,
+        _cx: &Context<'_, Sym>,
+        _w: &mut Wrenches<'_, Sym>,
+        _out: &mut [Sym],
+    ) -> Result<(), Untraceable> {
+        Err(Untraceable {
+            element: self.name().to_string(),
+            kind: std::any::type_name::<Self>(),
+        })
+    }
+
+    /// [`ForceElement::finish`] over recorded values. The default is right
+    /// for elements without a reaction and refuses for the others.
+    fn trace_finish(&self, _normal: Sym, _out: &mut [Sym]) -> Result<(), Untraceable> {
+        match self.reaction() {
+            None => Ok(()),
+            Some(_) => Err(Untraceable {
+                element: self.name().to_string(),
+                kind: std::any::type_name::<Self>(),
+            }),
+        }
+    }
+
     /// Potential energy stored in the element (J), for energy balances.
     fn potential_energy(&self, _cx: &Context<'_>) -> f64 {
         0.0
@@ -232,7 +285,7 @@ pub trait ForceElement: Send + Sync + std::fmt::Debug {
 
 /// Relative displacement and velocity u(first) - u(second) along track axis `axis`.
 #[inline]
-pub fn axial(cx: &Context<'_>, first: &Point, second: &Point, axis: usize) -> (f64, f64) {
+pub fn axial<S: Scalar>(cx: &Context<'_, S>, first: &Point, second: &Point, axis: usize) -> (S, S) {
     let d = cx.kin.displacement(first)[axis] - cx.kin.displacement(second)[axis];
     let dv = cx.kin.velocity(first)[axis] - cx.kin.velocity(second)[axis];
     (d, dv)
@@ -240,8 +293,14 @@ pub fn axial(cx: &Context<'_>, first: &Point, second: &Point, axis: usize) -> (f
 
 /// Applies `f` along `axis` on `first` and -f on `second`.
 #[inline]
-pub fn apply_axial(w: &mut Wrenches<'_>, first: &Point, second: &Point, axis: usize, f: f64) {
-    let mut v = [0.0; 3];
+pub fn apply_axial<S: Scalar>(
+    w: &mut Wrenches<'_, S>,
+    first: &Point,
+    second: &Point,
+    axis: usize,
+    f: S,
+) {
+    let mut v = [S::c(0.0); 3];
     v[axis] = f;
     w.force_at(first, v);
     w.force_at(second, [-v[0], -v[1], -v[2]]);

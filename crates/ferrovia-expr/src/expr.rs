@@ -113,7 +113,7 @@ impl Node {
     }
 
     /// Same node with every child id mapped.
-    fn map_children(&self, f: impl Fn(Id) -> Id) -> Node {
+    pub(crate) fn map_children(&self, f: impl Fn(Id) -> Id) -> Node {
         match *self {
             n @ (Node::Const(_) | Node::Var(_)) => n,
             Node::Neg(a) => Node::Neg(f(a)),
@@ -227,6 +227,26 @@ impl Builder {
         for n in &e.nodes {
             let mapped = n.map_children(|c| ids[c as usize]);
             ids.push(self.intern(mapped));
+        }
+        *ids.last().expect("an Expr has at least one node")
+    }
+
+    /// Copies `e` into this arena with each `Var(slot)` replaced by
+    /// `vars(slot)` (a `Var` left as is where it gives None).
+    pub(crate) fn import_with(&mut self, e: &Expr, vars: &dyn Fn(usize) -> Option<Id>) -> Id {
+        let mut ids: Vec<Id> = Vec::with_capacity(e.nodes.len());
+        for n in &e.nodes {
+            let id = match *n {
+                Node::Var(s) => match vars(s) {
+                    Some(id) => id,
+                    None => self.intern(*n),
+                },
+                _ => {
+                    let mapped = n.map_children(|c| ids[c as usize]);
+                    self.intern(mapped)
+                }
+            };
+            ids.push(id);
         }
         *ids.last().expect("an Expr has at least one node")
     }

@@ -65,13 +65,15 @@ mod error;
 mod expr;
 mod lexer;
 mod ops;
+mod scalar;
 mod tape;
 
 pub use ast::{Ast, parse};
 pub use builtins::{BUILTIN_FUNCTIONS, suggest};
 pub use error::{DiffError, ParseError, ResolveError, ResolveErrorKind};
 pub use expr::{Expr, Symbol, UserFn};
-pub use tape::{Tape, UserFunctions};
+pub use scalar::{Graph, GraphNode, NoUserFunctions, Scalar, Sym, trace};
+pub use tape::{Tape, UserCalls, UserFunctions};
 
 /// Longest accepted source text in bytes; longer input is refused, never
 /// parsed, so that hostile or corrupt model files cannot exhaust memory.

@@ -11,9 +11,9 @@
 
 use std::collections::HashMap;
 
-use crate::Expr;
 use crate::builtins::{Fn1, Fn2};
 use crate::expr::{Builder, Id, Node};
+use crate::{Expr, Scalar};
 
 /// The user functions a [`Tape`] calls (the same contract as the `user`
 /// callback of [`Expr::eval`]).
@@ -28,6 +28,28 @@ pub trait UserFunctions {
         for (k, o) in out.iter_mut().enumerate() {
             *o = self.call(id, k as u8, &[arg]);
         }
+    }
+}
+
+/// The user functions of a [`Tape`] evaluated over a [`Scalar`]: every
+/// [`UserFunctions`] serves `f64`; a tracing implementation serves
+/// [`crate::Sym`] (a harmonic profile recorded as its formula, a table as an
+/// opaque call).
+pub trait UserCalls<S> {
+    /// Derivative `order` of user function `id` at `args`.
+    fn call(&self, id: usize, order: u8, args: &[S]) -> S;
+    /// Derivatives 0, 1, .., `out.len() - 1` of one-argument function `id` at `arg`.
+    fn call_orders(&self, id: usize, arg: S, out: &mut [S]);
+}
+
+impl<U: UserFunctions + ?Sized> UserCalls<f64> for U {
+    #[inline]
+    fn call(&self, id: usize, order: u8, args: &[f64]) -> f64 {
+        UserFunctions::call(self, id, order, args)
+    }
+    #[inline]
+    fn call_orders(&self, id: usize, arg: f64, out: &mut [f64]) {
+        UserFunctions::call_orders(self, id, arg, out)
     }
 }
 
@@ -99,10 +121,14 @@ impl Tape {
     pub fn new(exprs: &[&Expr]) -> Tape {
         let mut b = Builder::new();
         let ids: Vec<Id> = exprs.iter().map(|e| b.import(e)).collect();
-        let nodes = b.into_nodes();
+        Tape::from_arena(&b.into_nodes(), &ids)
+    }
+
+    /// The tape of the nodes `ids` of an arena in topological order.
+    pub(crate) fn from_arena(nodes: &[Node], ids: &[Id]) -> Tape {
         // Highest order asked of each one-argument user function per argument.
         let mut orders: HashMap<(usize, Id), u8> = HashMap::new();
-        for n in &nodes {
+        for n in nodes {
             if let Node::User {
                 id,
                 order,
@@ -193,8 +219,8 @@ impl Tape {
     }
 
     /// A buffer for [`Tape::eval`] with the constants already in place.
-    pub fn buffer(&self) -> Vec<f64> {
-        let mut buf = vec![0.0; self.len];
+    pub fn buffer<S: Scalar>(&self) -> Vec<S> {
+        let mut buf = vec![S::c(0.0); self.len];
         self.init(&mut buf);
         buf
     }
@@ -211,9 +237,9 @@ impl Tape {
 
     /// Writes the constants into `buf` (at least [`Tape::len`] long), for a
     /// buffer that is not made by [`Tape::buffer`], e.g. a stack array.
-    pub fn init(&self, buf: &mut [f64]) {
+    pub fn init<S: Scalar>(&self, buf: &mut [S]) {
         for &(s, v) in &self.consts {
-            buf[s as usize] = v;
+            buf[s as usize] = S::c(v);
         }
     }
 
@@ -231,10 +257,12 @@ impl Tape {
     /// prepared by [`Tape::init`]);
     /// read values with [`Tape::root`]. Does not allocate. Both branches of
     /// piecewise functions are evaluated, as in [`Expr::eval_with_buffer`].
+    /// Generic over the [`Scalar`]: with [`crate::Sym`] it records the tape
+    /// into the active trace instead.
     ///
     /// # Panics
     /// If `buf` is shorter than [`Tape::len`] or a slot is out of range of `vars`.
-    pub fn eval<U: UserFunctions + ?Sized>(&self, vars: &[f64], user: &U, buf: &mut [f64]) {
+    pub fn eval<S: Scalar, U: UserCalls<S> + ?Sized>(&self, vars: &[S], user: &U, buf: &mut [S]) {
         let buf = &mut buf[..self.len];
         for &(out, op) in &self.ops {
             let v = |c: u32| buf[c as usize];
@@ -246,18 +274,9 @@ impl Tape {
                 Op::Mul(a, b) => v(a) * v(b),
                 Op::Div(a, b) => v(a) / v(b),
                 Op::Pow(a, b) => v(a).powf(v(b)),
-                Op::F1(f, a) => f.eval(v(a)),
-                Op::F2(f, a, b) => f.eval(v(a), v(b)),
-                Op::Select(c, p, n) => {
-                    let c = v(c);
-                    if c >= 0.0 {
-                        v(p)
-                    } else if c < 0.0 {
-                        v(n)
-                    } else {
-                        f64::NAN
-                    }
-                }
+                Op::F1(f, a) => f.apply(v(a)),
+                Op::F2(f, a, b) => f.apply(v(a), v(b)),
+                Op::Select(c, p, n) => S::select(v(c), || v(p), || v(n)),
                 Op::User2 { id, order, args } => user.call(id, order, &[v(args[0]), v(args[1])]),
                 Op::Orders { id, arg, count } => {
                     let x = v(arg);
