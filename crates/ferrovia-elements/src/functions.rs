@@ -286,3 +286,38 @@ impl ferrovia_expr::UserFunctions for Functions {
         }
     }
 }
+
+/// Traced kinematics (code generation): a harmonic profile as its formula,
+/// every other function as an opaque call back into [`Functions::call`].
+impl ferrovia_expr::UserCalls<ferrovia_expr::Sym> for Functions {
+    fn call(&self, id: usize, order: u8, args: &[ferrovia_expr::Sym]) -> ferrovia_expr::Sym {
+        use ferrovia_expr::Scalar;
+        ferrovia_expr::Sym::user(id, order, args, |_| f64::NAN)
+    }
+
+    fn call_orders(&self, id: usize, arg: ferrovia_expr::Sym, out: &mut [ferrovia_expr::Sym]) {
+        use ferrovia_expr::{Scalar, Sym};
+        match self.fns.get(id) {
+            Some(Function::Harmonic {
+                amplitude,
+                k,
+                phase,
+            }) => {
+                let (sin, cos) = (arg * *k + *phase).sin_cos();
+                let d = [
+                    cos * *amplitude,
+                    sin * (-amplitude * k),
+                    cos * (-amplitude * k * k),
+                ];
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = d.get(i).copied().unwrap_or(Sym::c(f64::NAN));
+                }
+            }
+            _ => {
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = Sym::user(id, i as u8, &[arg], |_| f64::NAN);
+                }
+            }
+        }
+    }
+}

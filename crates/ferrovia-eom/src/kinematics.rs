@@ -5,7 +5,7 @@
 //! Coefficients that fold to constants (every linear map) are stored as
 //! numbers, so a linear model costs a multiply-add per Jacobian entry.
 
-use ferrovia_expr::{Expr, Tape};
+use ferrovia_expr::{Expr, Scalar, Tape};
 use ferrovia_model::Joint;
 
 use crate::EomError;
@@ -32,9 +32,9 @@ impl Coef {
     }
 
     #[inline]
-    pub(crate) fn eval(&self, buf: &[f64]) -> f64 {
+    pub(crate) fn eval<S: Scalar>(&self, buf: &[S]) -> S {
         match *self {
-            Coef::Const(c) => c,
+            Coef::Const(c) => S::c(c),
             Coef::Slot(s) => buf[s],
         }
     }
@@ -179,14 +179,14 @@ impl BodyKinematics {
 
     /// Writes the constant Jacobian entries (zeros elsewhere) once, when a
     /// workspace is made; [`BodyKinematics::eval`] writes only the others.
-    pub(crate) fn init_jacobian(&self, jac: &mut [[f64; 6]]) {
+    pub(crate) fn init_jacobian<S: Scalar>(&self, jac: &mut [[S; 6]]) {
         for col in jac.iter_mut() {
-            *col = [0.0; 6];
+            *col = [S::c(0.0); 6];
         }
         for (k, c) in self.comps.iter().enumerate() {
             for (j, d) in &c.d_q {
                 if let Coef::Const(x) = *d {
-                    jac[*j][k] = x;
+                    jac[*j][k] = S::c(x);
                 }
             }
         }
@@ -197,21 +197,21 @@ impl BodyKinematics {
     /// constant ones are in place since [`BodyKinematics::init_jacobian`]),
     /// from the evaluated tape buffer `buf`.
     #[inline]
-    pub(crate) fn eval(
+    pub(crate) fn eval<S: Scalar>(
         &self,
-        buf: &[f64],
-        qd: &[f64],
-        u: &mut [f64; 6],
-        v: &mut [f64; 6],
-        bias: &mut [f64; 6],
-        jac: &mut [[f64; 6]],
+        buf: &[S],
+        qd: &[S],
+        u: &mut [S; 6],
+        v: &mut [S; 6],
+        bias: &mut [S; 6],
+        jac: &mut [[S; 6]],
     ) {
         for (k, c) in self.comps.iter().enumerate() {
             u[k] = c.value.eval(buf);
-            let mut vel = 0.0;
+            let mut vel = S::c(0.0);
             for (j, d) in &c.d_q {
                 let x = match *d {
-                    Coef::Const(x) => x,
+                    Coef::Const(x) => S::c(x),
                     Coef::Slot(s) => {
                         let x = buf[s];
                         jac[*j][k] = x;
@@ -224,12 +224,12 @@ impl BodyKinematics {
                 vel += d.eval(buf);
             }
             v[k] = vel;
-            let mut a = 0.0;
+            let mut a = S::c(0.0);
             for (j, l, d) in &c.d_qq {
                 a += d.eval(buf) * qd[self.coords[*j]] * qd[self.coords[*l]];
             }
             for (j, d) in &c.d_qt {
-                a += 2.0 * d.eval(buf) * qd[self.coords[*j]];
+                a += d.eval(buf) * 2.0 * qd[self.coords[*j]];
             }
             if let Some(d) = &c.d_tt {
                 a += d.eval(buf);

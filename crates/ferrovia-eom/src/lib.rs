@@ -10,10 +10,12 @@
 pub mod equilibrium;
 mod kinematics;
 pub mod system;
+mod trace;
 mod tree;
 
 pub use equilibrium::{Equilibrium, EquilibriumMethod, EquilibriumOptions};
 pub use system::{System, Workspace};
+pub use trace::Trace;
 
 /// Why a model cannot be compiled or evaluated.
 #[derive(Debug, thiserror::Error)]

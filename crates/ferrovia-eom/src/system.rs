@@ -13,14 +13,17 @@
 
 use faer::sparse::linalg::lu::{NumericLu, SymbolicLu, factorize_symbolic_lu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use ferrovia_elements::{Context, ForceElement, Functions, Kinematics, Reaction, Wrenches};
-use ferrovia_expr::Tape;
+use ferrovia_elements::{
+    Context, ForceElement, Functions, Kinematics, Reaction, Untraceable, Wrenches,
+};
+use ferrovia_expr::{Scalar, Tape};
 use ferrovia_model::Model;
 use nalgebra::{DMatrix, DVector};
 use sprs::{CsMat, TriMat};
 
 use crate::EomError;
 use crate::kinematics::BodyKinematics;
+use crate::trace::{EvalScalar, OwnedBuffers};
 
 /// A reaction-coupled element and where its terms go.
 #[derive(Debug, Clone)]
@@ -119,13 +122,14 @@ pub struct Workspace {
     tree: Option<crate::tree::TreeBuffers>,
 }
 
-/// Where M goes: the dense matrix or the CSR values.
-trait MatrixSink {
-    fn add(&mut self, slot: usize, i: usize, j: usize, v: f64);
+/// Where M goes: the dense matrix, the CSR values, or (tracing) a
+/// row-major matrix of recorded values.
+pub(crate) trait MatrixSink<S> {
+    fn add(&mut self, slot: usize, i: usize, j: usize, v: S);
 }
 
 struct DenseSink<'a>(&'a mut DMatrix<f64>);
-impl MatrixSink for DenseSink<'_> {
+impl MatrixSink<f64> for DenseSink<'_> {
     #[inline]
     fn add(&mut self, _slot: usize, i: usize, j: usize, v: f64) {
         self.0[(i, j)] += v;
@@ -133,10 +137,62 @@ impl MatrixSink for DenseSink<'_> {
 }
 
 struct SparseSink<'a>(&'a mut [f64]);
-impl MatrixSink for SparseSink<'_> {
+impl MatrixSink<f64> for SparseSink<'_> {
     #[inline]
     fn add(&mut self, slot: usize, _i: usize, _j: usize, v: f64) {
         self.0[slot] += v;
+    }
+}
+
+/// Row-major n x n entries (the traced M).
+pub(crate) struct RowMajorSink<'a, S> {
+    pub(crate) m: &'a mut [S],
+    pub(crate) n: usize,
+}
+impl<S: Scalar> MatrixSink<S> for RowMajorSink<'_, S> {
+    #[inline]
+    fn add(&mut self, _slot: usize, i: usize, j: usize, v: S) {
+        self.m[i * self.n + j] += v;
+    }
+}
+
+/// The scalar-dependent buffers of one evaluation, borrowed from a
+/// [`Workspace`] (numbers) or from the trace (recorded values).
+pub(crate) struct Buffers<'a, S> {
+    pub(crate) vars: &'a mut [S],
+    pub(crate) tape_buf: &'a mut [S],
+    pub(crate) qd: &'a mut [S],
+    pub(crate) u: &'a mut [[S; 6]],
+    pub(crate) v: &'a mut [[S; 6]],
+    pub(crate) bias: &'a mut [[S; 6]],
+    pub(crate) jac: &'a mut [[S; 6]],
+    pub(crate) wrench: &'a mut [[S; 6]],
+    pub(crate) unit: &'a mut [[S; 6]],
+    pub(crate) q_unit: &'a mut [Vec<S>],
+    pub(crate) n0: &'a mut [S],
+    pub(crate) g: &'a mut [Vec<S>],
+    pub(crate) outputs: &'a mut [S],
+    pub(crate) f: &'a mut [S],
+}
+
+impl Workspace {
+    fn buffers(&mut self) -> Buffers<'_, f64> {
+        Buffers {
+            vars: &mut self.vars,
+            tape_buf: &mut self.tape_buf,
+            qd: &mut self.qd,
+            u: &mut self.u,
+            v: &mut self.v,
+            bias: &mut self.bias,
+            jac: &mut self.jac,
+            wrench: &mut self.wrench,
+            unit: &mut self.unit,
+            q_unit: &mut self.q_unit,
+            n0: &mut self.n0,
+            g: &mut self.g,
+            outputs: &mut self.outputs,
+            f: self.f.as_mut_slice(),
+        }
     }
 }
 
@@ -318,7 +374,7 @@ impl System {
         };
         // The constant part of M, from the constant Jacobians (no workspace:
         // a dense one would be n x n).
-        let jac = system.initial_jacobian();
+        let jac = system.initial_jacobian::<f64>();
         let mut csr = vec![0.0; system.pattern.nnz()];
         let mut dense = (n <= DENSE_CONST_MAX).then(|| DMatrix::zeros(n, n));
         for b in 0..system.bodies.len() {
@@ -377,19 +433,65 @@ impl System {
     }
 
     /// Jacobian columns of all bodies with their constant entries set.
-    fn initial_jacobian(&self) -> Vec<[f64; 6]> {
+    fn initial_jacobian<S: Scalar>(&self) -> Vec<[S; 6]> {
         let nb = self.bodies.len();
-        let mut jac = vec![[0.0; 6]; self.jac_offsets[nb]];
+        let mut jac = vec![[S::c(0.0); 6]; self.jac_offsets[nb]];
         for (b, kin) in self.bodies.iter().enumerate() {
             kin.init_jacobian(&mut jac[self.jac_offsets[b]..self.jac_offsets[b + 1]]);
         }
         jac
     }
 
+    /// The scalar-dependent buffers of an evaluation, sized for this system.
+    pub(crate) fn owned_buffers<S: Scalar>(&self) -> OwnedBuffers<S> {
+        let (n, nb, z) = (self.n, self.bodies.len(), S::c(0.0));
+        OwnedBuffers {
+            vars: vec![z; n + 1],
+            tape_buf: self.tape.buffer(),
+            qd: vec![z; n],
+            u: vec![[z; 6]; nb],
+            v: vec![[z; 6]; nb],
+            bias: vec![[z; 6]; nb],
+            jac: self.initial_jacobian(),
+            wrench: vec![[z; 6]; nb],
+            unit: vec![[z; 6]; nb],
+            q_unit: self
+                .reactions
+                .iter()
+                .map(|r| vec![z; r.rows.len()])
+                .collect(),
+            n0: vec![z; self.reactions.len()],
+            g: self
+                .reactions
+                .iter()
+                .map(|r| vec![z; self.bodies[r.reaction.support].coords.len()])
+                .collect(),
+            outputs: vec![z; self.out_offsets[self.elements.len()]],
+            f: vec![z; n],
+        }
+    }
+
+    /// The constant part of M, row-major n x n (for the trace).
+    pub(crate) fn constant_mass_row_major(&self) -> Vec<f64> {
+        let n = self.n;
+        let mut m = vec![0.0; n * n];
+        let (indptr, indices) = (self.pattern.indptr(), self.pattern.indices());
+        for i in 0..n {
+            for k in indptr.outer_inds_sz(i) {
+                m[i * n + indices[k]] = self.m_const_csr[k];
+            }
+        }
+        m
+    }
+
+    /// Whether the model is a kinematic tree (URDF joints; `tree.rs`).
+    pub fn is_tree(&self) -> bool {
+        self.tree.is_some()
+    }
+
     fn workspace_for(&self, dense: bool) -> Workspace {
         let n = self.n;
         let nd = if dense { n } else { 0 };
-        let nb = self.bodies.len();
         let par = faer::Par::Seq;
         let req = faer::linalg::lu::partial_pivoting::factor::lu_in_place_scratch::<usize, f64>(
             nd,
@@ -402,35 +504,27 @@ impl System {
                 nd, 1, par,
             ),
         );
-        let jac = self.initial_jacobian();
+        let b = self.owned_buffers::<f64>();
         let sp_req = self
             .sp_symbolic
             .factorize_numeric_lu_scratch::<f64>(par, Default::default())
             .or(self.sp_symbolic.solve_in_place_scratch::<f64>(1, par));
         Workspace {
-            vars: vec![0.0; n + 1],
-            tape_buf: self.tape.buffer(),
-            qd: vec![0.0; n],
-            u: vec![[0.0; 6]; nb],
-            v: vec![[0.0; 6]; nb],
-            bias: vec![[0.0; 6]; nb],
-            jac,
-            wrench: vec![[0.0; 6]; nb],
-            unit: vec![[0.0; 6]; nb],
-            q_unit: self
-                .reactions
-                .iter()
-                .map(|r| vec![0.0; r.rows.len()])
-                .collect(),
-            n0: vec![0.0; self.reactions.len()],
-            g: self
-                .reactions
-                .iter()
-                .map(|r| vec![0.0; self.bodies[r.reaction.support].coords.len()])
-                .collect(),
-            outputs: vec![0.0; self.out_offsets[self.elements.len()]],
+            vars: b.vars,
+            tape_buf: b.tape_buf,
+            qd: b.qd,
+            u: b.u,
+            v: b.v,
+            bias: b.bias,
+            jac: b.jac,
+            wrench: b.wrench,
+            unit: b.unit,
+            q_unit: b.q_unit,
+            n0: b.n0,
+            g: b.g,
+            outputs: b.outputs,
+            f: DVector::from_vec(b.f),
             m: DMatrix::zeros(nd, nd),
-            f: DVector::zeros(n),
             qdd: DVector::zeros(n),
             m_sparse: self.pattern.clone(),
             lu: DMatrix::zeros(nd, nd),
@@ -470,7 +564,9 @@ impl System {
         if ws.m.nrows() != self.n {
             return Err(EomError::SparseWorkspace);
         }
-        self.kinematics_and_forces(ws, t, q, qd);
+        ws.t = t;
+        self.kinematics_and_forces(&mut ws.buffers(), t, q, qd)
+            .map_err(|e| EomError::Model(e.to_string()))?;
         match &self.m_const {
             Some(m) => ws.m.as_mut_slice().copy_from_slice(m.as_slice()),
             None => {
@@ -505,7 +601,9 @@ impl System {
             }
             return Ok(());
         }
-        self.kinematics_and_forces(ws, t, q, qd);
+        ws.t = t;
+        self.kinematics_and_forces(&mut ws.buffers(), t, q, qd)
+            .map_err(|e| EomError::Model(e.to_string()))?;
         // Borrow field by field: swapping `m_sparse` out for a placeholder
         // would allocate (`CsMat::zero` allocates its indptr).
         ws.m_sparse.data_mut().copy_from_slice(&self.m_const_csr);
@@ -514,67 +612,74 @@ impl System {
         Ok(())
     }
 
-    /// Kinematics, element forces and F; reaction terms N0, g, Q_e.
-    fn kinematics_and_forces(&self, ws: &mut Workspace, t: f64, q: &[f64], qd: &[f64]) {
-        ws.t = t;
+    /// Kinematics, element forces and F; reaction terms N0, g, Q_e. Generic:
+    /// numbers for [`System::evaluate`], recorded values for [`System::trace`].
+    pub(crate) fn kinematics_and_forces<S: EvalScalar>(
+        &self,
+        ws: &mut Buffers<'_, S>,
+        t: S,
+        q: &[S],
+        qd: &[S],
+    ) -> Result<(), Untraceable> {
         ws.vars[..self.n].copy_from_slice(q);
         ws.vars[self.n] = t;
         ws.qd.copy_from_slice(qd);
         let functions = &self.functions;
-        self.tape.eval(&ws.vars, functions, &mut ws.tape_buf);
+        S::eval_tape(&self.tape, ws.vars, functions, ws.tape_buf);
         for (b, kin) in self.bodies.iter().enumerate() {
             let (o0, o1) = (self.jac_offsets[b], self.jac_offsets[b + 1]);
             kin.eval(
-                &ws.tape_buf,
-                &ws.qd,
+                ws.tape_buf,
+                ws.qd,
                 &mut ws.u[b],
                 &mut ws.v[b],
                 &mut ws.bias[b],
                 &mut ws.jac[o0..o1],
             );
         }
+        let zero = S::c(0.0);
         for w in ws.wrench.iter_mut() {
-            *w = [0.0; 6];
+            *w = [zero; 6];
         }
-        let kin = Kinematics { u: &ws.u, v: &ws.v };
+        let kin = Kinematics { u: ws.u, v: ws.v };
         let cx = Context { t, kin, functions };
-        let mut wr = Wrenches { w: &mut ws.wrench };
+        let mut wr = Wrenches { w: ws.wrench };
         for &i in &self.ordinary {
             let out = &mut ws.outputs[self.out_offsets[i]..self.out_offsets[i + 1]];
-            self.elements[i].apply(&cx, &mut wr, out);
+            S::apply(self.elements[i].as_ref(), &cx, &mut wr, out)?;
         }
         // Reaction elements: N0 from the support's Newton equation, unit forces.
         for (r, term) in self.reactions.iter().enumerate() {
             let s = term.reaction.support;
             let nrm = term.reaction.normal;
             let (m_s, _) = self.mass[s];
-            let w = &ws.wrench[s];
+            let w = &wr.w[s];
             let a0 = &ws.bias[s];
-            ws.n0[r] = (0..3).map(|k| nrm[k] * (w[k] - m_s * a0[k])).sum();
+            ws.n0[r] = (0..3).map(|k| (w[k] - a0[k] * m_s) * nrm[k]).sum();
             let (o0, _) = (self.jac_offsets[s], self.jac_offsets[s + 1]);
             for (c, g) in ws.g[r].iter_mut().enumerate() {
                 let col = &ws.jac[o0 + c];
-                *g = -m_s * (nrm[0] * col[0] + nrm[1] * col[1] + nrm[2] * col[2]);
+                *g = (col[0] * nrm[0] + col[1] * nrm[1] + col[2] * nrm[2]) * (-m_s);
             }
             for &b in &term.bodies {
-                ws.unit[b] = [0.0; 6];
+                ws.unit[b] = [zero; 6];
             }
-            let e = &self.elements[term.element];
+            let e = self.elements[term.element].as_ref();
             let out =
                 &mut ws.outputs[self.out_offsets[term.element]..self.out_offsets[term.element + 1]];
-            e.apply(&cx, &mut Wrenches { w: &mut ws.unit }, out);
+            S::apply(e, &cx, &mut Wrenches { w: ws.unit }, out)?;
             let qu = &mut ws.q_unit[r];
-            qu.fill(0.0);
+            qu.fill(zero);
             for (&b, row_of) in term.bodies.iter().zip(&term.row_of) {
                 let o0 = self.jac_offsets[b];
                 let unit = &ws.unit[b];
                 for (col, &pos) in ws.jac[o0..o0 + row_of.len()].iter().zip(row_of) {
-                    qu[pos] += (0..6).map(|k| col[k] * unit[k]).sum::<f64>();
+                    qu[pos] += (0..6).map(|k| col[k] * unit[k]).sum::<S>();
                 }
             }
         }
         // F.
-        ws.f.fill(0.0);
+        ws.f.fill(zero);
         for (b, kb) in self.bodies.iter().enumerate() {
             let (m, inertia) = &self.mass[b];
             let a0 = &ws.bias[b];
@@ -582,11 +687,11 @@ impl System {
             let iom = mat3_vec(inertia, om);
             let ia0 = mat3_vec(inertia, [a0[3], a0[4], a0[5]]);
             let gyro = ferrovia_elements::cross(om, iom);
-            let w = &ws.wrench[b];
+            let w = &wr.w[b];
             let net = [
-                w[0] - m * a0[0],
-                w[1] - m * a0[1],
-                w[2] - m * a0[2],
+                w[0] - a0[0] * *m,
+                w[1] - a0[1] * *m,
+                w[2] - a0[2] * *m,
                 w[3] - ia0[0] - gyro[0],
                 w[4] - ia0[1] - gyro[1],
                 w[5] - ia0[2] - gyro[2],
@@ -594,7 +699,7 @@ impl System {
             let o0 = self.jac_offsets[b];
             for (j, &c) in kb.coords.iter().enumerate() {
                 let col = &ws.jac[o0 + j];
-                ws.f[c] += (0..6).map(|k| col[k] * net[k]).sum::<f64>();
+                ws.f[c] += (0..6).map(|k| col[k] * net[k]).sum::<S>();
             }
         }
         for (r, term) in self.reactions.iter().enumerate() {
@@ -602,16 +707,17 @@ impl System {
                 ws.f[c] += ws.q_unit[r][pos] * ws.n0[r];
             }
         }
+        Ok(())
     }
 
     /// M = M_const + sum over varying bodies J^T M_b J - sum Q_e g^T, into
     /// a dense or sparse sink that already holds M_const.
-    fn assemble(
+    pub(crate) fn assemble<S: Scalar>(
         &self,
-        jac: &[[f64; 6]],
-        q_unit: &[Vec<f64>],
-        g: &[Vec<f64>],
-        sink: &mut impl MatrixSink,
+        jac: &[[S; 6]],
+        q_unit: &[Vec<S>],
+        g: &[Vec<S>],
+        sink: &mut impl MatrixSink<S>,
     ) {
         for &b in &self.varying {
             self.assemble_body(b, jac, sink);
@@ -620,8 +726,8 @@ impl System {
             let cols = &self.bodies[term.reaction.support].coords;
             for (ri, &i) in term.rows.iter().enumerate() {
                 for (ci, &j) in cols.iter().enumerate() {
-                    let v = -q_unit[r][ri] * g[r][ci];
-                    if v != 0.0 {
+                    let v = -(q_unit[r][ri] * g[r][ci]);
+                    if v.value() != Some(0.0) {
                         sink.add(term.slots[ri * cols.len() + ci], i, j, v);
                     }
                 }
@@ -630,7 +736,7 @@ impl System {
     }
 
     /// J_b^T M_b J_b of body b into the sink.
-    fn assemble_body(&self, b: usize, jac: &[[f64; 6]], sink: &mut impl MatrixSink) {
+    fn assemble_body<S: Scalar>(&self, b: usize, jac: &[[S; 6]], sink: &mut impl MatrixSink<S>) {
         let kb = &self.bodies[b];
         let (m, inertia) = &self.mass[b];
         let o0 = self.jac_offsets[b];
@@ -639,10 +745,10 @@ impl System {
         for (l, cl) in cols.iter().enumerate() {
             // M_b J[:, l]
             let ir = mat3_vec(inertia, [cl[3], cl[4], cl[5]]);
-            let mj = [m * cl[0], m * cl[1], m * cl[2], ir[0], ir[1], ir[2]];
+            let mj = [cl[0] * *m, cl[1] * *m, cl[2] * *m, ir[0], ir[1], ir[2]];
             for (j, cj) in cols.iter().enumerate() {
-                let v: f64 = (0..6).map(|k| cj[k] * mj[k]).sum();
-                if v != 0.0 {
+                let v: S = (0..6).map(|k| cj[k] * mj[k]).sum();
+                if v.value() != Some(0.0) {
                     sink.add(
                         self.body_slots[b][j * mb + l],
                         kb.coords[j],
@@ -739,18 +845,27 @@ impl System {
     }
 
     fn finish_reactions(&self, ws: &mut Workspace) {
+        let qdd = ws.qdd.as_slice();
+        self.finish_reaction_outputs(&ws.n0, &ws.g, qdd, &mut ws.outputs)
+            .unwrap_or_default();
+    }
+
+    /// N = N0 + g^T q'' of each rigid contact into its outputs.
+    pub(crate) fn finish_reaction_outputs<S: EvalScalar>(
+        &self,
+        n0: &[S],
+        g: &[Vec<S>],
+        qdd: &[S],
+        outputs: &mut [S],
+    ) -> Result<(), Untraceable> {
         for (r, term) in self.reactions.iter().enumerate() {
             let cols = &self.bodies[term.reaction.support].coords;
-            let n = ws.n0[r]
-                + cols
-                    .iter()
-                    .zip(&ws.g[r])
-                    .map(|(&c, g)| g * ws.qdd[c])
-                    .sum::<f64>();
+            let n = n0[r] + cols.iter().zip(&g[r]).map(|(&c, g)| *g * qdd[c]).sum::<S>();
             let out =
-                &mut ws.outputs[self.out_offsets[term.element]..self.out_offsets[term.element + 1]];
-            self.elements[term.element].finish(n, out);
+                &mut outputs[self.out_offsets[term.element]..self.out_offsets[term.element + 1]];
+            S::finish(self.elements[term.element].as_ref(), n, out)?;
         }
+        Ok(())
     }
 
     /// Evaluates and solves: q'' at (t, q, q') in `ws.qdd`.
@@ -960,12 +1075,9 @@ fn lu_solve_small(a: &mut [f64], n: usize, b: &mut [f64]) {
 }
 
 #[inline]
-fn mat3_vec(a: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
-    [
-        a[0][0] * v[0] + a[0][1] * v[1] + a[0][2] * v[2],
-        a[1][0] * v[0] + a[1][1] * v[1] + a[1][2] * v[2],
-        a[2][0] * v[0] + a[2][1] * v[1] + a[2][2] * v[2],
-    ]
+fn mat3_vec<S: Scalar>(a: &[[f64; 3]; 3], v: [S; 3]) -> [S; 3] {
+    let row = |r: &[f64; 3]| v[0] * r[0] + v[1] * r[1] + v[2] * r[2];
+    [row(&a[0]), row(&a[1]), row(&a[2])]
 }
 
 #[cfg(test)]

@@ -21,6 +21,25 @@ impl Gravity {
     }
 }
 
+impl Gravity {
+    fn apply_s<S: ferrovia_expr::Scalar>(
+        &self,
+        _cx: &Context<'_, S>,
+        w: &mut Wrenches<'_, S>,
+        out: &mut [S],
+    ) {
+        let mut total = 0.0;
+        for (b, &m) in self.masses.iter().enumerate() {
+            let f = &mut w.w[b];
+            f[0] += S::c(m * self.g[0]);
+            f[1] += S::c(m * self.g[1]);
+            f[2] += S::c(m * self.g[2]);
+            total += m * self.g[2];
+        }
+        out[0] = S::c(total);
+    }
+}
+
 impl ForceElement for Gravity {
     fn name(&self) -> &str {
         "gravity"
@@ -38,16 +57,18 @@ impl ForceElement for Gravity {
         false
     }
 
-    fn apply(&self, _cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
-        let mut total = 0.0;
-        for (b, &m) in self.masses.iter().enumerate() {
-            let f = &mut w.w[b];
-            f[0] += m * self.g[0];
-            f[1] += m * self.g[1];
-            f[2] += m * self.g[2];
-            total += m * self.g[2];
-        }
-        out[0] = total;
+    fn apply(&self, cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
+        self.apply_s(cx, w, out)
+    }
+
+    fn trace(
+        &self,
+        cx: &Context<'_, ferrovia_expr::Sym>,
+        w: &mut Wrenches<'_, ferrovia_expr::Sym>,
+        out: &mut [ferrovia_expr::Sym],
+    ) -> Result<(), crate::Untraceable> {
+        self.apply_s(cx, w, out);
+        Ok(())
     }
 
     fn potential_energy(&self, cx: &Context<'_>) -> f64 {

@@ -53,13 +53,28 @@ impl SpringDamper {
     }
 
     /// Force on the first body.
-    pub fn force(&self, cx: &Context<'_>) -> [f64; 3] {
+    pub fn force<S: ferrovia_expr::Scalar>(&self, cx: &Context<'_, S>) -> [S; 3] {
         let d = sub(
             cx.kin.displacement(&self.first),
             cx.kin.displacement(&self.second),
         );
         let dv = sub(cx.kin.velocity(&self.first), cx.kin.velocity(&self.second));
-        std::array::from_fn(|i| -self.k[i] * d[i] - self.c[i] * dv[i] + self.f0[i])
+        std::array::from_fn(|i| d[i] * (-self.k[i]) - dv[i] * self.c[i] + self.f0[i])
+    }
+
+    fn apply_s<S: ferrovia_expr::Scalar>(
+        &self,
+        cx: &Context<'_, S>,
+        w: &mut Wrenches<'_, S>,
+        out: &mut [S],
+    ) {
+        let f = self.force(cx);
+        w.force_at(&self.first, f);
+        w.force_at(&self.second, [-f[0], -f[1], -f[2]]);
+        match self.single_axis {
+            Some(i) => out[0] = f[i],
+            None => out.copy_from_slice(&f),
+        }
     }
 }
 
@@ -81,13 +96,17 @@ impl ForceElement for SpringDamper {
     }
 
     fn apply(&self, cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
-        let f = self.force(cx);
-        w.force_at(&self.first, f);
-        w.force_at(&self.second, [-f[0], -f[1], -f[2]]);
-        match self.single_axis {
-            Some(i) => out[0] = f[i],
-            None => out.copy_from_slice(&f),
-        }
+        self.apply_s(cx, w, out)
+    }
+
+    fn trace(
+        &self,
+        cx: &Context<'_, ferrovia_expr::Sym>,
+        w: &mut Wrenches<'_, ferrovia_expr::Sym>,
+        out: &mut [ferrovia_expr::Sym],
+    ) -> Result<(), crate::Untraceable> {
+        self.apply_s(cx, w, out);
+        Ok(())
     }
 
     fn potential_energy(&self, cx: &Context<'_>) -> f64 {
