@@ -100,10 +100,15 @@ fn spectrum(
 
 /// Builds the O(1) sampled profile of a realisation.
 pub fn realise(u: &Unevenness) -> Result<Arc<dyn Profile>, ferrovia_track::TrackError> {
+    Ok(Arc::new(superposition(u)?.sample(u.from, u.to)?))
+}
+
+/// The harmonics of a realisation (validates every parameter; cheap next
+/// to sampling them along the track).
+fn superposition(u: &Unevenness) -> Result<HarmonicSuperposition, ferrovia_track::TrackError> {
     let spec = spectrum(u.spectrum, u.half_gauge)?;
     let band = WavelengthBand::new(u.lambda_min, u.lambda_max)?;
-    let real = HarmonicSuperposition::new(spec.as_ref(), band, u.bands, u.seed)?;
-    Ok(Arc::new(real.sample(u.from, u.to)?))
+    HarmonicSuperposition::new(spec.as_ref(), band, u.bands, u.seed)
 }
 
 /// The functions of a model, indexed as in `Model::functions`.
@@ -155,6 +160,18 @@ impl Functions {
                     mu_k: *mu_k,
                     alpha: *alpha,
                 },
+                // An even track (`scale: 0`, e.g. `unevenness_scale = 0`): the
+                // realisation is checked but not sampled, since sampling
+                // thousands of harmonics along the whole track would be most of
+                // a short run's time for a profile that is identically zero.
+                FunctionKind::Unevenness(u) if u.scale == 0.0 => {
+                    superposition(u).map_err(|e| err(e.to_string()))?;
+                    Function::Harmonic {
+                        amplitude: 0.0,
+                        k: 0.0,
+                        phase: 0.0,
+                    }
+                }
                 FunctionKind::Unevenness(u) => Function::Profile {
                     profile: SharedProfile(realise(u).map_err(|e| err(e.to_string()))?),
                     scale: u.scale,
