@@ -111,8 +111,8 @@ proptest! {
         let mut qd = qd;
         q[0] = x;
         qd[0] = v;
-        qd[5] = v / 0.46 + qd[5];
-        qd[6] = v / 0.455 + qd[6];
+        qd[5] += v / 0.46;
+        qd[6] += v / 0.455;
         let e = mismatch(&system, &trace, t, &q, &qd);
         prop_assert!(e < 1e-12, "mismatch {e:e}");
     }
