@@ -3,14 +3,14 @@
 
 use std::sync::Arc;
 
-use ferrovia_expr::Expr;
+use ferrovia_expr::{Expr, Scalar, Sym};
 use ferrovia_model::{FunctionKind, Model, SpectrumChoice, TrackComponent, Unevenness};
 use ferrovia_track::{
     ChineseComponent, ChineseHsrSpectrum, FraComponent, FraSpectrum, GermanComponent, GermanLevel,
     GermanSpectrum, HarmonicSuperposition, MeasuredProfile, Profile, Spectrum, WavelengthBand,
 };
 
-use crate::laws::friction::{CurtiusKniffler, KarwatzkiP10};
+use crate::laws::friction::{CurtiusKniffler, KarwatzkiP10, stribeck};
 use crate::laws::sign::SignRegularisation;
 use crate::laws::table::{Table1D, Table2D};
 
@@ -106,6 +106,24 @@ pub fn realise(u: &Unevenness) -> Result<Arc<dyn Profile>, ferrovia_track::Track
     Ok(Arc::new(real.sample(u.from, u.to)?))
 }
 
+/// The reserved derivative order of a friction call: `call(id,
+/// FRICTION_ORDER, [state, speed])` is [`Functions::friction`]`(id, state,
+/// speed)`. A trace records a table law as this opaque two-argument call, so
+/// that generated code calls back into [`Functions`]. (Always two
+/// arguments: one-argument calls are grouped by order 0..=n in a tape.)
+pub const FRICTION_ORDER: u8 = u8::MAX;
+
+/// zeta, zeta', zeta'' of `amplitude cos(k s + phase)`: one `sin_cos`.
+#[inline]
+fn harmonic<S: Scalar>(amplitude: f64, k: f64, phase: f64, s: S) -> [S; 3] {
+    let (sin, cos) = (s * k + phase).sin_cos();
+    [
+        cos * amplitude,
+        sin * (-amplitude * k),
+        cos * (-amplitude * k * k),
+    ]
+}
+
 /// The functions of a model, indexed as in `Model::functions`.
 #[derive(Debug, Clone, Default)]
 pub struct Functions {
@@ -171,63 +189,92 @@ impl Functions {
     }
 
     /// The `order`-th derivative of function `id` at `args` (profiles), or its
-    /// value (order 0) for any function. Unknown ids evaluate to NaN.
+    /// value (order 0) for any function; [`FRICTION_ORDER`] is
+    /// [`Functions::friction`]. Unknown ids evaluate to NaN.
     pub fn call(&self, id: usize, order: u8, args: &[f64]) -> f64 {
-        let a = args.first().copied().unwrap_or(0.0);
-        let b = args.get(1).copied().unwrap_or(0.0);
+        self.call_s(id, order, args)
+    }
+
+    /// [`Functions::call`] over any [`Scalar`]: closed forms are recorded as
+    /// formulas, sampled profiles and tables as opaque calls back into
+    /// [`Functions::call`].
+    fn call_s<S: Scalar>(&self, id: usize, order: u8, args: &[S]) -> S {
+        let a = args.first().copied().unwrap_or(S::c(0.0));
+        let b = args.get(1).copied().unwrap_or(S::c(0.0));
+        if order == FRICTION_ORDER {
+            return self.friction(id, a, b);
+        }
         match self.fns.get(id) {
             Some(Function::Harmonic {
                 amplitude,
                 k,
                 phase,
-            }) => {
-                let arg = k * a + phase;
-                match order {
-                    0 => amplitude * arg.cos(),
-                    1 => -amplitude * k * arg.sin(),
-                    2 => -amplitude * k * k * arg.cos(),
-                    _ => f64::NAN,
-                }
-            }
+            }) => match order {
+                0..=2 => harmonic(*amplitude, *k, *phase, a)[order as usize],
+                _ => S::c(f64::NAN),
+            },
             Some(Function::Profile { profile, scale }) => match order {
-                0..=2 => scale * profile.eval(a)[order as usize],
-                _ => f64::NAN,
+                0..=2 => S::user(id, order, &[a], |x| {
+                    scale * profile.eval(x[0])[order as usize]
+                }),
+                _ => S::c(f64::NAN),
             },
             Some(Function::Expression(e)) => match e.get(order as usize) {
-                Some(expr) => expr.eval(&[a], &|_, _, _| f64::NAN),
-                None => f64::NAN,
+                Some(expr) => S::expr(expr, &[a]),
+                None => S::c(f64::NAN),
             },
-            Some(f) if order == 0 => self.friction_magnitude(
-                f,
-                if args.len() > 1 { a } else { 0.0 },
-                if args.len() > 1 { b } else { a },
-            ),
-            _ => f64::NAN,
+            // A table called as a plain function: recorded as that call (no
+            // |speed| of the friction order), served numerically below.
+            Some(f @ (Function::Table1d(_) | Function::Table2d(_))) if order == 0 => {
+                S::user(id, 0, args, |x| {
+                    let (state, speed) = if x.len() > 1 {
+                        (x[0], x[1])
+                    } else {
+                        (0.0, x[0])
+                    };
+                    self.friction_magnitude(id, f, state, speed)
+                })
+            }
+            Some(f) if order == 0 => {
+                let (state, speed) = if args.len() > 1 {
+                    (a, b)
+                } else {
+                    (S::c(0.0), a)
+                };
+                self.friction_magnitude(id, f, state, speed)
+            }
+            _ => S::c(f64::NAN),
         }
     }
 
     /// Friction coefficient magnitude of law `id` at (state, |v|): the first
     /// argument is the law's second variable (block force, travelling speed),
-    /// ignored by one-variable laws.
-    pub fn friction(&self, id: usize, state: f64, speed: f64) -> f64 {
+    /// ignored by one-variable laws. Closed-form laws are generic (traced as
+    /// formulas); tables and profiles are opaque calls with order
+    /// [`FRICTION_ORDER`].
+    #[inline]
+    pub fn friction<S: Scalar>(&self, id: usize, state: S, speed: S) -> S {
         match self.fns.get(id) {
-            Some(f) => self.friction_magnitude(f, state, speed.abs()),
-            None => f64::NAN,
+            Some(f) => self.friction_magnitude(id, f, state, speed.abs()),
+            None => S::c(f64::NAN),
         }
     }
 
-    fn friction_magnitude(&self, f: &Function, state: f64, speed: f64) -> f64 {
+    #[inline]
+    fn friction_magnitude<S: Scalar>(&self, id: usize, f: &Function, state: S, speed: S) -> S {
+        // Tables and profiles: the same opaque call for every argument order.
+        let opaque = |eval: &dyn Fn(f64, f64) -> f64| {
+            S::user(id, FRICTION_ORDER, &[state, speed], |x| eval(x[0], x[1]))
+        };
         match f {
             Function::Karwatzki(l) => l.mu(state, speed),
             Function::CurtiusKniffler(l) => l.eval(state.abs(), speed.abs()),
-            Function::Coulomb(mu) => *mu,
-            Function::Stribeck { mu_s, mu_k, alpha } => {
-                mu_k + (mu_s - mu_k) * (-alpha * speed.abs()).exp()
-            }
-            Function::Table1d(t) => t.eval(speed),
-            Function::Table2d(t) => t.eval(state, speed),
+            Function::Coulomb(mu) => S::c(*mu),
+            Function::Stribeck { mu_s, mu_k, alpha } => stribeck(*mu_s, *mu_k, *alpha, speed),
+            Function::Table1d(t) => opaque(&|_, v| t.eval(v)),
+            Function::Table2d(t) => opaque(&|x, v| t.eval(x, v)),
             Function::Harmonic { .. } | Function::Expression(_) | Function::Profile { .. } => {
-                self.call_profile(f, speed)
+                opaque(&|_, v| self.call_profile(f, v))
             }
         }
     }
@@ -238,7 +285,7 @@ impl Functions {
                 amplitude,
                 k,
                 phase,
-            } => amplitude * (k * s + phase).cos(),
+            } => harmonic(*amplitude, *k, *phase, s)[0],
             Function::Expression(e) => e[0].eval(&[s], &|_, _, _| f64::NAN),
             Function::Profile { profile, scale } => scale * profile.eval(s)[0],
             _ => f64::NAN,
@@ -262,12 +309,7 @@ impl ferrovia_expr::UserFunctions for Functions {
                 k,
                 phase,
             }) => {
-                let (sin, cos) = (k * arg + phase).sin_cos();
-                let d = [
-                    amplitude * cos,
-                    -amplitude * k * sin,
-                    -amplitude * k * k * cos,
-                ];
+                let d = harmonic(*amplitude, *k, *phase, arg);
                 for (i, o) in out.iter_mut().enumerate() {
                     *o = d.get(i).copied().unwrap_or(f64::NAN);
                 }
@@ -284,5 +326,156 @@ impl ferrovia_expr::UserFunctions for Functions {
                 }
             }
         }
+    }
+}
+
+/// The kinematics tape over recorded values: a harmonic profile as its
+/// formula (one `sin_cos` for zeta, zeta', zeta''), expression functions
+/// inlined, sampled and measured profiles and tables as opaque calls that
+/// generated code makes through [`Functions::call`].
+impl ferrovia_expr::UserCalls<Sym> for Functions {
+    fn call(&self, id: usize, order: u8, args: &[Sym]) -> Sym {
+        self.call_s(id, order, args)
+    }
+
+    fn call_orders(&self, id: usize, arg: Sym, out: &mut [Sym]) {
+        let formula = match self.fns.get(id) {
+            Some(Function::Harmonic {
+                amplitude,
+                k,
+                phase,
+            }) => Some(harmonic(*amplitude, *k, *phase, arg)),
+            _ => None,
+        };
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = match (&formula, i) {
+                (Some(d), 0..=2) => d[i],
+                _ => self.call_s(id, i as u8, &[arg]),
+            };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::elements::testing::{functions, opaque_calls};
+    use ferrovia_expr::{UserCalls, UserFunctions, trace};
+    use ferrovia_model::{SpectrumChoice, TrackComponent};
+
+    fn compile(src: &str) -> Expr {
+        let ast = ferrovia_expr::parse(src).expect("parses");
+        Expr::compile(
+            &ast,
+            &|n: &str| (n == "s").then_some(ferrovia_expr::Symbol::Var(0)),
+            &|_: &str| None,
+        )
+        .expect("compiles")
+    }
+
+    fn profiles() -> Functions {
+        functions(vec![
+            (
+                "harmonic",
+                FunctionKind::Harmonic {
+                    amplitude: 2e-3,
+                    wavelength: 25.0,
+                    phase: 0.4,
+                },
+            ),
+            (
+                "expression",
+                FunctionKind::Expression {
+                    expr: [compile("1e-3*s^2"), compile("2e-3*s"), compile("2e-3")],
+                },
+            ),
+            (
+                "unevenness",
+                FunctionKind::Unevenness(ferrovia_model::Unevenness {
+                    spectrum: SpectrumChoice::German {
+                        high: false,
+                        component: TrackComponent::Vertical,
+                    },
+                    lambda_min: 2.0,
+                    lambda_max: 50.0,
+                    bands: 16,
+                    seed: 3,
+                    scale: 1.0,
+                    from: 0.0,
+                    to: 200.0,
+                    half_gauge: 0.75,
+                }),
+            ),
+        ])
+    }
+
+    /// Traced zeta, zeta', zeta'' (`call_orders` and `call`), evaluated as a
+    /// tape, are the numeric ones; the harmonic and the expression are
+    /// formulas, the sampled profile an opaque call.
+    #[test]
+    fn traced_profiles_are_the_numeric_profiles() {
+        let f = profiles();
+        for id in 0..3 {
+            let (roots, graph) = trace(|| {
+                let s = Sym::var(0);
+                let mut d = [Sym::c(0.0); 3];
+                UserCalls::<Sym>::call_orders(&f, id, s, &mut d);
+                let each: Vec<Sym> = (0..3)
+                    .map(|k| UserCalls::<Sym>::call(&f, id, k, &[s]))
+                    .collect();
+                [d.to_vec(), each].concat()
+            });
+            let opaque = opaque_calls(&graph, &roots);
+            assert_eq!(!opaque.is_empty(), id == 2, "function {id}: {opaque:?}");
+            assert!(
+                opaque
+                    .iter()
+                    .all(|&(i, order, arity)| i == 2 && order <= 2 && arity == 1)
+            );
+            let tape = graph.tape(&roots);
+            let mut buf = tape.buffer::<f64>();
+            for s in [0.0, 3.7, 41.25, 150.0] {
+                tape.eval(&[s], &f, &mut buf);
+                let mut d = [0.0; 3];
+                UserFunctions::call_orders(&f, id, s, &mut d);
+                for (k, &dk) in d.iter().enumerate() {
+                    let numeric = f.call(id, k as u8, &[s]);
+                    assert_eq!(dk, numeric, "function {id} order {k} at {s}");
+                    for r in [k, 3 + k] {
+                        let traced = buf[tape.root(r)];
+                        assert!(
+                            (traced - numeric).abs() <= 1e-13 * numeric.abs(),
+                            "function {id} order {k} at {s}: {traced} != {numeric}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_friction_order_serves_friction() {
+        let f = functions(vec![
+            ("karwatzki", FunctionKind::Karwatzki),
+            (
+                "grid",
+                FunctionKind::Table2d {
+                    x: vec![0.0, 1e5],
+                    y: vec![0.0, 10.0],
+                    values: vec![vec![0.4, 0.3], vec![0.3, 0.2]],
+                },
+            ),
+        ]);
+        for id in 0..2 {
+            for (state, speed) in [(4e4, -3.0), (2e4, 5.5), (0.0, 0.0)] {
+                assert_eq!(
+                    f.call(id, FRICTION_ORDER, &[state, speed]),
+                    f.friction(id, state, speed)
+                );
+            }
+        }
+        let k = KarwatzkiP10::default();
+        assert_eq!(f.friction(0, 4e4, -3.0), k.mu(4e4, 3.0));
+        assert!(f.call(7, FRICTION_ORDER, &[1.0, 1.0]).is_nan());
     }
 }

@@ -2,6 +2,7 @@
 //! of the body's centre of gravity (m/s), c in N s^2/m^2, applied at the
 //! attachment point (its height gives the pitch moment). Reports `force` = F.
 
+use ferrovia_expr::Scalar;
 use ferrovia_model::Point;
 
 use crate::laws::sign::SignRegularisation;
@@ -19,6 +20,13 @@ impl AirDrag {
     pub fn new(name: String, at: Point, c: f64, sign: SignRegularisation) -> Self {
         AirDrag { name, at, c, sign }
     }
+
+    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
+        let v = cx.kin.cg_velocity(self.at.body)[0];
+        let f = v * self.c * v * self.sign.sign(v);
+        w.force_at(&self.at, [-f, S::c(0.0), S::c(0.0)]);
+        out[0] = f;
+    }
 }
 
 impl ForceElement for AirDrag {
@@ -34,12 +42,7 @@ impl ForceElement for AirDrag {
         vec![self.at.body]
     }
 
-    fn apply(&self, cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
-        let v = cx.kin.cg_velocity(self.at.body)[0];
-        let f = self.c * v * v * self.sign.sign(v);
-        w.force_at(&self.at, [-f, 0.0, 0.0]);
-        out[0] = f;
-    }
+    generic_apply!();
 }
 
 #[cfg(test)]
@@ -66,5 +69,29 @@ mod tests {
         assert!((st.w[0][0] + f).abs() < 1e-9);
         // r x F = (0,0,1) x (-f,0,0) = (0, -f, 0): about -y, i.e. nose up.
         assert!((st.w[0][4] + f).abs() < 1e-9);
+    }
+    #[test]
+    fn traced_drag_is_applied_drag_through_zero_speed() {
+        use crate::elements::testing::{Rng, assert_trace_matches};
+        let mut rng = Rng::new(12);
+        let mut states: Vec<_> = (0..24).map(|_| rng.state(1, 0.01, 30.0)).collect();
+        states.push(rng.state(1, 0.0, 0.0));
+        let f = crate::functions::Functions::default();
+        for sign in [
+            SignRegularisation::Exact,
+            SignRegularisation::tanh(0.1).expect("valid"),
+        ] {
+            let e = AirDrag::new(
+                "a".into(),
+                Point {
+                    body: Some(0),
+                    offset: [0.0, 0.0, 1.2],
+                },
+                6.0,
+                sign,
+            );
+            let outs = assert_trace_matches(&e, &f, &states);
+            assert!(outs.iter().any(|o| o[0] > 0.0) && outs.iter().any(|o| o[0] < 0.0));
+        }
     }
 }

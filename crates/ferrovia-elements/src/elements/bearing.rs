@@ -6,6 +6,8 @@
 //! acts on the carrier as its reaction (+M_w about y: nose-down for forward
 //! rolling). Units: a in N m, b in N s, c in N s^2/m. Reports `M_w`, `M_w_prime` (N m).
 
+use ferrovia_expr::Scalar;
+
 use crate::laws::sign::SignRegularisation;
 use crate::{Context, ForceElement, Wrenches};
 
@@ -42,8 +44,25 @@ impl Bearing {
     }
 }
 
-fn poly(p: [f64; 3], v: f64) -> f64 {
-    p[0] + p[1] * v.abs() + p[2] * v * v
+fn poly<S: Scalar>(p: [f64; 3], v: S) -> S {
+    v.abs() * p[1] + p[0] + v * p[2] * v
+}
+
+impl Bearing {
+    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
+        let omega = cx.kin.omega(Some(self.wheel))[1];
+        let v = omega * self.radius;
+        // sign(omega) regularised on the circumferential speed v (m/s), so that
+        // v_eps has the same unit as for every other element.
+        let sg = self.sign.sign(v);
+        let m_w = poly(self.bearing, v) * sg;
+        let m_total = poly(self.total, v) * sg;
+        let zero = S::c(0.0);
+        w.torque(Some(self.wheel), [zero, -m_total, zero]);
+        w.torque(Some(self.carrier), [zero, m_w, zero]);
+        out[0] = m_w;
+        out[1] = m_total;
+    }
 }
 
 impl ForceElement for Bearing {
@@ -59,19 +78,7 @@ impl ForceElement for Bearing {
         vec![Some(self.wheel), Some(self.carrier)]
     }
 
-    fn apply(&self, cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
-        let omega = cx.kin.omega(Some(self.wheel))[1];
-        let v = self.radius * omega;
-        // sign(omega) regularised on the circumferential speed v (m/s), so that
-        // v_eps has the same unit as for every other element.
-        let sg = self.sign.sign(v);
-        let m_w = poly(self.bearing, v) * sg;
-        let m_total = poly(self.total, v) * sg;
-        w.torque(Some(self.wheel), [0.0, -m_total, 0.0]);
-        w.torque(Some(self.carrier), [0.0, m_w, 0.0]);
-        out[0] = m_w;
-        out[1] = m_total;
-    }
+    generic_apply!();
 }
 
 #[cfg(test)]
@@ -98,5 +105,30 @@ mod tests {
         assert!((out[1] - (40.0 + 4.0 * v + 0.1 * v * v)).abs() < 1e-9);
         assert_eq!(st.w[1][4], -out[1]);
         assert_eq!(st.w[0][4], out[0]);
+    }
+    #[test]
+    fn traced_torques_are_applied_torques_through_zero_spin() {
+        use crate::elements::testing::{Rng, assert_trace_matches};
+        let mut rng = Rng::new(11);
+        let mut states: Vec<_> = (0..24).map(|_| rng.state(2, 0.01, 0.01)).collect();
+        states.push(rng.state(2, 0.0, 0.0));
+        let f = crate::functions::Functions::default();
+        for sign in [
+            SignRegularisation::Exact,
+            SignRegularisation::tanh(1e-3).expect("valid"),
+        ] {
+            let e = Bearing::new(
+                "b".into(),
+                1,
+                0,
+                0.46,
+                [5.0, 2.0, 0.05],
+                [9.0, 4.0, 0.1],
+                sign,
+            );
+            let outs = assert_trace_matches(&e, &f, &states);
+            assert!(outs.iter().any(|o| o[0] > 0.0) && outs.iter().any(|o| o[0] < 0.0));
+            assert_eq!(outs.last().expect("a state")[1], 0.0);
+        }
     }
 }

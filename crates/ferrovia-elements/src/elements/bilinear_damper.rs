@@ -4,6 +4,7 @@
 //! -f_bl(Delta'), f_bl(v) = C1 v for |v| < v0, else sign(v)(C1 v0 + C2(|v| - v0))
 //! (N), reaction on the second. Reports `force` = -f_bl (on the first body).
 
+use ferrovia_expr::Scalar;
 use ferrovia_model::Point;
 
 use crate::laws::ParamError;
@@ -37,6 +38,13 @@ impl BilinearDamper {
             law: Law::new(c1, c2, v0)?,
         })
     }
+
+    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
+        let (_, dv) = axial(cx, &self.first, &self.second, self.axis);
+        let f = -self.law.eval(dv);
+        apply_axial(w, &self.first, &self.second, self.axis, f);
+        out[0] = f;
+    }
 }
 
 impl ForceElement for BilinearDamper {
@@ -49,12 +57,7 @@ impl ForceElement for BilinearDamper {
     fn bodies(&self) -> Vec<Option<usize>> {
         vec![self.first.body, self.second.body]
     }
-    fn apply(&self, cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
-        let (_, dv) = axial(cx, &self.first, &self.second, self.axis);
-        let f = -self.law.eval(dv);
-        apply_axial(w, &self.first, &self.second, self.axis, f);
-        out[0] = f;
-    }
+    generic_apply!();
 }
 
 #[cfg(test)]
@@ -86,5 +89,31 @@ mod tests {
         st.v[0][1] = -0.3;
         assert!((st.run(0.0, &e)[0] - (58.8e3 * 0.15 + 6.10e3 * 0.15)).abs() < 1e-6);
         assert!((st.w[0][1] - (58.8e3 * 0.15 + 6.10e3 * 0.15)).abs() < 1e-6);
+    }
+    #[test]
+    fn traced_law_is_applied_law_on_both_slopes() {
+        use crate::elements::testing::{Rng, assert_trace_matches};
+        let e = BilinearDamper::new(
+            "d".into(),
+            Point {
+                body: Some(0),
+                offset: [0.3, 0.0, 0.1],
+            },
+            Point {
+                body: Some(1),
+                offset: [0.0, 0.2, 0.0],
+            },
+            2,
+            13e3,
+            6.5e3,
+            0.05,
+        )
+        .expect("valid");
+        let mut rng = Rng::new(4);
+        let states: Vec<_> = (0..32).map(|_| rng.state(2, 0.02, 0.1)).collect();
+        let f = crate::functions::Functions::default();
+        let outs = assert_trace_matches(&e, &f, &states);
+        let fast = outs.iter().filter(|o| o[0].abs() > 13e3 * 0.05).count();
+        assert!(fast > 0 && fast < outs.len(), "both slopes reached: {fast}");
     }
 }

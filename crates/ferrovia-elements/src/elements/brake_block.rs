@@ -13,11 +13,11 @@
 //! on the carrier at the hanger (seed: +V_i1, -V_i2 on the wheelset).
 //! Reports `S` and `V` (N).
 
-use ferrovia_expr::{Expr, Tape, UserFunctions};
+use ferrovia_expr::{Expr, Scalar, Tape, UserFunctions};
 use ferrovia_model::Point;
 
 use crate::laws::sign::SignRegularisation;
-use crate::{Context, ForceElement, Wrenches, add, cross, dot, sub};
+use crate::{Context, ForceElement, Wrenches, add, cross, dot, konst, sub};
 
 /// Largest block-force tape evaluated in a stack buffer.
 const FORCE_TAPE: usize = 32;
@@ -80,8 +80,16 @@ impl BrakeBlock {
         [0.0, 0.0, -self.side]
     }
 
-    /// Block force F_t(t) (N), never negative.
-    pub fn block_force(&self, t: f64) -> f64 {
+    /// Block force F_t(t) (N), never negative: numerically through the
+    /// small tape when t is a number, else recorded as its formula.
+    pub fn block_force<S: Scalar>(&self, t: S) -> S {
+        match t.value() {
+            Some(t) => S::c(self.block_force_at(t)),
+            None => S::expr(&self.force, &[t]).max(S::c(0.0)),
+        }
+    }
+
+    fn block_force_at(&self, t: f64) -> f64 {
         let f = match &self.force_tape {
             Some(tape) => {
                 let mut buf = [0.0; FORCE_TAPE];
@@ -95,13 +103,39 @@ impl BrakeBlock {
     }
 
     /// Sliding speed v (m/s).
-    pub fn sliding_speed(&self, cx: &Context<'_>) -> f64 {
-        let rc = [self.side * self.radius, 0.0, 0.0];
+    pub fn sliding_speed<S: Scalar>(&self, cx: &Context<'_, S>) -> S {
+        let rc = konst([self.side * self.radius, 0.0, 0.0]);
         let surface = add(
             cx.kin.cg_velocity(Some(self.wheel)),
             cross(cx.kin.omega(Some(self.wheel)), rc),
         );
-        dot(self.tangent(), sub(surface, cx.kin.velocity(&self.carrier)))
+        dot(
+            konst(self.tangent()),
+            sub(surface, cx.kin.velocity(&self.carrier)),
+        )
+    }
+
+    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
+        let f_t = self.block_force(cx.t);
+        let v = self.sliding_speed(cx);
+        let s = cx.functions.friction(self.friction, f_t, v.abs()) * self.sign.sign(v) * f_t;
+        let big_v = s * (self.radius / (self.radius + self.delta));
+        let t = self.tangent();
+        let rc = [self.side * self.radius, 0.0, 0.0];
+        w.torque(
+            Some(self.wheel),
+            cross(konst(rc), [s * -t[0], s * -t[1], s * -t[2]]),
+        );
+        w.force_at(
+            &Point {
+                body: Some(self.wheel),
+                offset: [0.0; 3],
+            },
+            [big_v * -t[0], big_v * -t[1], big_v * -t[2]],
+        );
+        w.force_at(&self.carrier, [big_v * t[0], big_v * t[1], big_v * t[2]]);
+        out[0] = s;
+        out[1] = big_v;
     }
 }
 
@@ -118,28 +152,7 @@ impl ForceElement for BrakeBlock {
         vec![Some(self.wheel), self.carrier.body]
     }
 
-    fn apply(&self, cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
-        let f_t = self.block_force(cx.t);
-        let v = self.sliding_speed(cx);
-        let s = cx.functions.friction(self.friction, f_t, v.abs()) * self.sign.sign(v) * f_t;
-        let big_v = self.radius / (self.radius + self.delta) * s;
-        let t = self.tangent();
-        let rc = [self.side * self.radius, 0.0, 0.0];
-        w.torque(
-            Some(self.wheel),
-            cross(rc, [-s * t[0], -s * t[1], -s * t[2]]),
-        );
-        w.force_at(
-            &Point {
-                body: Some(self.wheel),
-                offset: [0.0; 3],
-            },
-            [-big_v * t[0], -big_v * t[1], -big_v * t[2]],
-        );
-        w.force_at(&self.carrier, [big_v * t[0], big_v * t[1], big_v * t[2]]);
-        out[0] = s;
-        out[1] = big_v;
-    }
+    generic_apply!();
 }
 
 #[cfg(test)]
@@ -224,5 +237,56 @@ mod tests {
         let out = st.run(0.0, &block(-1.0));
         assert!((st.w[1][2] + out[1]).abs() < 1e-9, "-V_i2 on the wheelset");
         assert!((st.w[0][2] - out[1]).abs() < 1e-9, "+V_i2 on S");
+    }
+    #[test]
+    fn traced_block_is_applied_block_through_zero_sliding_and_released() {
+        use crate::elements::testing::{Rng, State, assert_trace_matches};
+        let st = stage();
+        // The block force falls from 40 kN and is released (clamped to 0) after t = 8 s.
+        let ast = ferrovia_expr::parse("40000 - 5000*t").expect("parses");
+        let force = Expr::compile(
+            &ast,
+            &|n: &str| (n == "t").then_some(ferrovia_expr::Symbol::Var(0)),
+            &|_: &str| None,
+        )
+        .expect("compiles");
+        let mut rng = Rng::new(10);
+        let mut states: Vec<State> = (0..32)
+            .map(|_| {
+                let mut s = rng.state(2, 0.01, 0.05);
+                s.v[1][4] = rng.sym(0.2);
+                s
+            })
+            .collect();
+        let mut still = rng.state(2, 0.0, 0.0);
+        still.t = 1.0;
+        states.push(still);
+        for (side, sign) in [
+            (1.0, SignRegularisation::Exact),
+            (-1.0, SignRegularisation::tanh(1e-2).expect("valid")),
+        ] {
+            let e = BrakeBlock::new(
+                "b".into(),
+                1,
+                Point {
+                    body: Some(0),
+                    offset: [4.8 * side, 0.0, 0.0],
+                },
+                side,
+                0.46,
+                0.08,
+                force.clone(),
+                0,
+                sign,
+            );
+            let outs = assert_trace_matches(&e, &st.functions, &states);
+            assert!(outs.iter().any(|o| o[0] > 0.0) && outs.iter().any(|o| o[0] < 0.0));
+            assert_eq!(outs.last().expect("a state")[0], 0.0);
+            let released = states
+                .iter()
+                .zip(&outs)
+                .filter(|(s, o)| s.t > 8.0 && o[0] == 0.0);
+            assert!(released.count() > 0);
+        }
     }
 }

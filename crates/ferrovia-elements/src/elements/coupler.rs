@@ -10,6 +10,7 @@
 //! Reports `force` = F (positive in compression, negative in tension) and
 //! `delta` = Delta.
 
+use ferrovia_expr::Scalar;
 use ferrovia_model::Point;
 
 use crate::laws::ParamError;
@@ -50,6 +51,14 @@ impl Coupler {
             damping,
         })
     }
+
+    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
+        let (d, dv) = axial(cx, &self.second, &self.first, self.axis);
+        let f = self.law.eval_damped(d, dv, self.damping);
+        apply_axial(w, &self.second, &self.first, self.axis, -f);
+        out[0] = f;
+        out[1] = d;
+    }
 }
 
 impl ForceElement for Coupler {
@@ -62,13 +71,7 @@ impl ForceElement for Coupler {
     fn bodies(&self) -> Vec<Option<usize>> {
         vec![self.first.body, self.second.body]
     }
-    fn apply(&self, cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
-        let (d, dv) = axial(cx, &self.second, &self.first, self.axis);
-        let f = self.law.eval_damped(d, dv, self.damping);
-        apply_axial(w, &self.second, &self.first, self.axis, -f);
-        out[0] = f;
-        out[1] = d;
-    }
+    generic_apply!();
 
     fn potential_energy(&self, cx: &Context<'_>) -> f64 {
         let (d, _) = axial(cx, &self.second, &self.first, self.axis);
@@ -180,5 +183,54 @@ mod tests {
         assert!((st.w[0][4] - h * f).abs() < 1e-9 * f);
         assert!((st.w[1][4] + h * f).abs() < 1e-9 * f);
         assert!(Coupler::new("c".into(), e.first, e.second, 0, 0.0, 0.0, 1.0, 1.0, -1.0).is_err());
+    }
+    #[test]
+    fn traced_law_is_applied_law_in_slack_tension_compression_and_rebound() {
+        use crate::elements::testing::{Rng, State, assert_trace_matches};
+        let e = Coupler::new(
+            "c".into(),
+            Point {
+                body: Some(0),
+                offset: [-7.0, 0.0, 0.0],
+            },
+            Point {
+                body: Some(1),
+                offset: [7.0, 0.0, 0.0],
+            },
+            0,
+            0.01,
+            0.05,
+            1e6,
+            5e6,
+            2e5,
+        )
+        .expect("valid");
+        let mut rng = Rng::new(7);
+        // Delta = x1 - x0 over ±0.09: slack, first stage and beyond the
+        // knee on both sides; speeds large enough to unload to zero.
+        let states: Vec<State> = (0..64)
+            .map(|_| {
+                let mut s = rng.state(2, 0.0, 0.0);
+                s.u[1][0] = rng.sym(0.09);
+                s.v[0][0] = rng.sym(2.0);
+                s
+            })
+            .collect();
+        let f = crate::functions::Functions::default();
+        let outs = assert_trace_matches(&e, &f, &states);
+        let count = |p: &dyn Fn(&[f64]) -> bool| outs.iter().filter(|o| p(o)).count();
+        assert!(count(&|o| o[1].abs() <= 0.01) > 0, "slack");
+        assert!(
+            count(&|o| o[1] > 0.05 && o[0] > 0.0) > 0,
+            "compression beyond the knee"
+        );
+        assert!(
+            count(&|o| o[1] < -0.05 && o[0] < 0.0) > 0,
+            "tension beyond the knee"
+        );
+        assert!(
+            count(&|o| o[1].abs() > 0.01 && o[0] == 0.0) > 0,
+            "unloaded by rebound"
+        );
     }
 }

@@ -4,6 +4,7 @@
 //! one-variable law (Coulomb, Stribeck, table of |v|); sign_reg is the stated
 //! regularisation (tanh(v/v_eps) by default). Reports `force` and `mu`.
 
+use ferrovia_expr::Scalar;
 use ferrovia_model::Point;
 
 use crate::laws::sign::SignRegularisation;
@@ -40,6 +41,15 @@ impl Friction {
             sign,
         }
     }
+
+    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
+        let (_, v) = axial(cx, &self.first, &self.second, self.axis);
+        let mu = cx.functions.friction(self.law, S::c(0.0), v.abs());
+        let f = -mu * self.sign.sign(v) * self.normal;
+        apply_axial(w, &self.first, &self.second, self.axis, f);
+        out[0] = f;
+        out[1] = mu;
+    }
 }
 
 impl ForceElement for Friction {
@@ -52,14 +62,7 @@ impl ForceElement for Friction {
     fn bodies(&self) -> Vec<Option<usize>> {
         vec![self.first.body, self.second.body]
     }
-    fn apply(&self, cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
-        let (_, v) = axial(cx, &self.first, &self.second, self.axis);
-        let mu = cx.functions.friction(self.law, 0.0, v.abs());
-        let f = -mu * self.sign.sign(v) * self.normal;
-        apply_axial(w, &self.first, &self.second, self.axis, f);
-        out[0] = f;
-        out[1] = mu;
-    }
+    generic_apply!();
 }
 
 #[cfg(test)]
@@ -108,5 +111,115 @@ mod tests {
         let mu = 0.3 + 0.2 * (-1.0f64).exp();
         assert!((out[1] - mu).abs() < 1e-12);
         assert!((st.w[0][0] + mu * 1000.0).abs() < 1e-9);
+    }
+    #[test]
+    fn traced_friction_is_applied_friction_through_zero_speed() {
+        use crate::elements::testing::{Rng, State, assert_trace_matches, functions};
+        use ferrovia_model::FunctionKind;
+        let f = functions(vec![
+            ("coulomb", FunctionKind::Coulomb { mu: 0.3 }),
+            (
+                "stribeck",
+                FunctionKind::Stribeck {
+                    mu_s: 0.5,
+                    mu_k: 0.3,
+                    alpha: 2.0,
+                },
+            ),
+            ("karwatzki", FunctionKind::Karwatzki),
+            (
+                "table",
+                FunctionKind::Table1d {
+                    x: vec![0.0, 0.5, 2.0],
+                    y: vec![0.4, 0.35, 0.2],
+                },
+            ),
+        ]);
+        let mut rng = Rng::new(9);
+        let mut states: Vec<State> = (0..24).map(|_| rng.state(2, 0.01, 0.01)).collect();
+        states.push(rng.state(2, 0.01, 0.0)); // sliding speed exactly 0
+        for law in 0..4 {
+            for sign in [
+                SignRegularisation::Exact,
+                SignRegularisation::tanh(2e-3).expect("valid"),
+                SignRegularisation::linear(2e-3).expect("valid"),
+            ] {
+                let e = Friction::new(
+                    "f".into(),
+                    Point {
+                        body: Some(0),
+                        offset: [0.1, 0.0, -0.2],
+                    },
+                    Point {
+                        body: Some(1),
+                        offset: [0.0; 3],
+                    },
+                    0,
+                    law,
+                    1e4,
+                    sign,
+                );
+                let outs = assert_trace_matches(&e, &f, &states);
+                assert_eq!(outs.last().expect("a state")[0], 0.0);
+                assert!(outs.iter().any(|o| o[0] > 0.0) && outs.iter().any(|o| o[0] < 0.0));
+            }
+        }
+    }
+
+    #[test]
+    fn a_table_law_is_recorded_as_an_opaque_call_served_by_functions() {
+        use crate::elements::testing::{functions, trace_element};
+        use crate::functions::FRICTION_ORDER;
+        use ferrovia_expr::GraphNode;
+        let f = functions(vec![(
+            "table",
+            ferrovia_model::FunctionKind::Table1d {
+                x: vec![0.0, 0.5, 2.0],
+                y: vec![0.4, 0.35, 0.2],
+            },
+        )]);
+        let e = Friction::new(
+            "f".into(),
+            Point {
+                body: Some(0),
+                offset: [0.0; 3],
+            },
+            Point {
+                body: None,
+                offset: [0.0; 3],
+            },
+            0,
+            0,
+            1e4,
+            SignRegularisation::Exact,
+        );
+        let traced = trace_element(&e, 1, &f);
+        let mu = traced.out[1];
+        let GraphNode::User {
+            id,
+            order,
+            arity,
+            args,
+        } = traced.graph.node(mu)
+        else {
+            panic!("mu is not an opaque call: {:?}", traced.graph.node(mu));
+        };
+        assert_eq!((id, order, arity), (0, FRICTION_ORDER, 2));
+        assert_eq!(traced.graph.node(args[0]), GraphNode::Const(0.0));
+        assert!(matches!(
+            traced.graph.node(args[1]),
+            GraphNode::Call1("abs", _)
+        ));
+        // The tape evaluates it through `Functions::call`: 0.35 at |v| = 0.5,
+        // and a linear interpolation between samples.
+        let tape = traced.graph.tape(&[mu]);
+        let mut buf = tape.buffer::<f64>();
+        let mut vars = vec![0.0; 14];
+        for (v, expected) in [(-0.5, 0.35), (1.25, 0.275), (0.25, 0.375)] {
+            vars[7] = v; // v_x of body 0
+            tape.eval(&vars, &f, &mut buf);
+            assert!((buf[tape.root(0)] - expected).abs() < 1e-15, "{v}");
+            assert_eq!(buf[tape.root(0)], f.call(0, FRICTION_ORDER, &[0.0, v]));
+        }
     }
 }

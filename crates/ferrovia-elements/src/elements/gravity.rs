@@ -2,6 +2,7 @@
 //! vector (m/s^2, default (0, 0, -9.81)). Potential energy -sum m g . u_cg.
 //! Reports `force`: the total weight along z.
 
+use ferrovia_expr::Scalar;
 use ferrovia_model::Model;
 
 use crate::{Context, ForceElement, Wrenches, dot};
@@ -18,6 +19,20 @@ impl Gravity {
             masses: model.bodies.iter().map(|b| b.mass).collect(),
             g: model.gravity,
         }
+    }
+}
+
+impl Gravity {
+    fn apply_s<S: Scalar>(&self, _cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
+        let mut total = S::c(0.0);
+        for (b, &m) in self.masses.iter().enumerate() {
+            let f = &mut w.w[b];
+            f[0] += S::c(m * self.g[0]);
+            f[1] += S::c(m * self.g[1]);
+            f[2] += S::c(m * self.g[2]);
+            total += S::c(m * self.g[2]);
+        }
+        out[0] = total;
     }
 }
 
@@ -38,17 +53,7 @@ impl ForceElement for Gravity {
         false
     }
 
-    fn apply(&self, _cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
-        let mut total = 0.0;
-        for (b, &m) in self.masses.iter().enumerate() {
-            let f = &mut w.w[b];
-            f[0] += m * self.g[0];
-            f[1] += m * self.g[1];
-            f[2] += m * self.g[2];
-            total += m * self.g[2];
-        }
-        out[0] = total;
-    }
+    generic_apply!();
 
     fn potential_energy(&self, cx: &Context<'_>) -> f64 {
         self.masses
@@ -105,5 +110,38 @@ mod tests {
         };
         let v = 22000.0 * 9.81 * 0.01 - 1200.0 * 9.81 * 0.002;
         assert!((g.potential_energy(&cx) - v).abs() < 1e-9);
+    }
+    #[test]
+    fn traced_weight_is_applied_weight() {
+        use crate::elements::testing::{Rng, assert_trace_matches};
+        let mut model = ferrovia_model::Model {
+            name: "t".into(),
+            source_name: "t".into(),
+            parameters: Default::default(),
+            gravity: [0.3, -0.1, -9.81],
+            coordinates: vec![],
+            functions: vec![],
+            bodies: vec![],
+            elements: vec![],
+        };
+        for (i, m) in [22000.0, 1200.0].into_iter().enumerate() {
+            model.bodies.push(ferrovia_model::Body {
+                name: format!("b{i}"),
+                mass: m,
+                inertia: [[0.0; 3]; 3],
+                cg: [0.0; 3],
+                points: Default::default(),
+                joint: ferrovia_model::Joint {
+                    kind: ferrovia_model::JointKind::Fixed,
+                    u: std::array::from_fn(|_| ferrovia_expr::Expr::constant(0.0)),
+                },
+                tree: None,
+            });
+        }
+        let mut rng = Rng::new(1);
+        let states: Vec<_> = (0..8).map(|_| rng.state(2, 0.1, 1.0)).collect();
+        let f = crate::functions::Functions::default();
+        let outs = assert_trace_matches(&Gravity::new(&model), &f, &states);
+        assert_eq!(outs[0][0], -23200.0 * 9.81);
     }
 }

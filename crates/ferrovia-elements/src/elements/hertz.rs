@@ -2,6 +2,7 @@
 //! else 0 (N), delta = delta0 + u(first) - u(second) along `axis` (m), G in
 //! m/N^(2/3). Pushes `first` back (-N) and `second` forward. Reports `force` = N.
 
+use ferrovia_expr::Scalar;
 use ferrovia_model::Point;
 
 use crate::laws::ParamError;
@@ -38,6 +39,13 @@ impl HertzContact {
             law: Law::new(g)?,
         })
     }
+
+    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
+        let (d, _) = axial(cx, &self.first, &self.second, self.axis);
+        let n = self.law.eval(d + self.delta0);
+        apply_axial(w, &self.first, &self.second, self.axis, -n);
+        out[0] = n;
+    }
 }
 
 impl ForceElement for HertzContact {
@@ -50,12 +58,7 @@ impl ForceElement for HertzContact {
     fn bodies(&self) -> Vec<Option<usize>> {
         vec![self.first.body, self.second.body]
     }
-    fn apply(&self, cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
-        let (d, _) = axial(cx, &self.first, &self.second, self.axis);
-        let n = self.law.eval(self.delta0 + d);
-        apply_axial(w, &self.first, &self.second, self.axis, -n);
-        out[0] = n;
-    }
+    generic_apply!();
     fn potential_energy(&self, cx: &Context<'_>) -> f64 {
         // integral of (x/G)^1.5 dx = 0.4 x^2.5 / G^1.5
         let (d, _) = axial(cx, &self.first, &self.second, self.axis);
@@ -93,5 +96,30 @@ mod tests {
         assert!((st.run(0.0, &e)[0] - 69486.2).abs() < 1e-6);
         st.u[0][2] = -2.0 * delta0;
         assert_eq!(st.run(0.0, &e)[0], 0.0);
+    }
+    #[test]
+    fn traced_law_is_applied_law_in_and_out_of_contact() {
+        use crate::elements::testing::{Rng, assert_trace_matches};
+        let e = HertzContact::new(
+            "h".into(),
+            Point {
+                body: Some(0),
+                offset: [0.0, 0.0, -0.46],
+            },
+            Point {
+                body: Some(1),
+                offset: [0.0; 3],
+            },
+            2,
+            4e-8,
+            5e-5,
+        )
+        .expect("valid");
+        let mut rng = Rng::new(6);
+        let states: Vec<_> = (0..32).map(|_| rng.state(2, 1e-4, 0.1)).collect();
+        let f = crate::functions::Functions::default();
+        let outs = assert_trace_matches(&e, &f, &states);
+        let closed = outs.iter().filter(|o| o[0] > 0.0).count();
+        assert!(closed > 0 && closed < outs.len(), "{closed}");
     }
 }

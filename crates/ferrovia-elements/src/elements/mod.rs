@@ -1,6 +1,50 @@
 //! The force-element library: one file per element, each implementing
 //! [`ForceElement`](crate::ForceElement). [`build`] turns a model's element
 //! definitions into trait objects.
+//!
+//! Every element writes its law once, as a generic `apply_s` over
+//! [`ferrovia_expr::Scalar`]; the `generic_apply!` macro turns it into both
+//! [`ForceElement::apply`] (numbers) and [`ForceElement::trace`] (recorded
+//! for code generation), so the two can never disagree.
+
+/// The two trait methods of an element with a generic
+/// `fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S])`
+/// (and, with `finish`, of a reaction element with a generic
+/// `fn finish_s<S: Scalar>(&self, normal: S, out: &mut [S])`).
+macro_rules! generic_apply {
+    () => {
+        #[inline]
+        fn apply(&self, cx: &$crate::Context<'_>, w: &mut $crate::Wrenches<'_>, out: &mut [f64]) {
+            self.apply_s(cx, w, out)
+        }
+
+        fn trace(
+            &self,
+            cx: &$crate::Context<'_, ferrovia_expr::Sym>,
+            w: &mut $crate::Wrenches<'_, ferrovia_expr::Sym>,
+            out: &mut [ferrovia_expr::Sym],
+        ) -> Result<(), $crate::Untraceable> {
+            self.apply_s(cx, w, out);
+            Ok(())
+        }
+    };
+    (finish) => {
+        generic_apply!();
+
+        fn finish(&self, normal: f64, out: &mut [f64]) {
+            self.finish_s(normal, out)
+        }
+
+        fn trace_finish(
+            &self,
+            normal: ferrovia_expr::Sym,
+            out: &mut [ferrovia_expr::Sym],
+        ) -> Result<(), $crate::Untraceable> {
+            self.finish_s(normal, out);
+            Ok(())
+        }
+    };
+}
 
 mod air_drag;
 mod bearing;
@@ -232,43 +276,4 @@ pub fn build(model: &Model) -> Result<Vec<Box<dyn ForceElement>>, BuildError> {
 }
 
 #[cfg(test)]
-pub(crate) mod testing {
-    //! A two-body stage for element tests: body 0 and body 1 with given states.
-    use crate::functions::Functions;
-    use crate::{Context, Kinematics, Wrenches};
-
-    pub struct Stage {
-        pub u: Vec<[f64; 6]>,
-        pub v: Vec<[f64; 6]>,
-        pub w: Vec<[f64; 6]>,
-        pub functions: Functions,
-    }
-
-    impl Stage {
-        pub fn new(n: usize) -> Stage {
-            Stage {
-                u: vec![[0.0; 6]; n],
-                v: vec![[0.0; 6]; n],
-                w: vec![[0.0; 6]; n],
-                functions: Functions::default(),
-            }
-        }
-
-        pub fn run(&mut self, t: f64, e: &dyn crate::ForceElement) -> Vec<f64> {
-            let mut out = vec![0.0; e.quantities().len()];
-            for w in &mut self.w {
-                *w = [0.0; 6];
-            }
-            let cx = Context {
-                t,
-                kin: Kinematics {
-                    u: &self.u,
-                    v: &self.v,
-                },
-                functions: &self.functions,
-            };
-            e.apply(&cx, &mut Wrenches { w: &mut self.w }, &mut out);
-            out
-        }
-    }
-}
+pub(crate) mod testing;

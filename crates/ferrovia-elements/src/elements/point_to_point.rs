@@ -7,9 +7,10 @@
 //! rotating line. Potential energy k (L - L0)^2/2 + T0 (L - L0).
 //! Reports `force` = T (tension positive).
 
+use ferrovia_expr::Scalar;
 use ferrovia_model::{Model, Point};
 
-use crate::{Context, ForceElement, Wrenches, add, dot, scale, sub};
+use crate::{Context, ForceElement, Wrenches, add, dot, konst, scale, sub};
 
 #[derive(Debug, Clone)]
 pub struct PointToPoint {
@@ -54,18 +55,28 @@ impl PointToPoint {
         }
     }
 
-    fn geometry(&self, cx: &Context<'_>) -> ([f64; 3], f64, f64) {
+    fn geometry<S: Scalar>(&self, cx: &Context<'_, S>) -> ([S; 3], S, S) {
         let d = sub(
-            add(self.p1, cx.kin.displacement(&self.first)),
-            add(self.p2, cx.kin.displacement(&self.second)),
+            add(konst(self.p1), cx.kin.displacement(&self.first)),
+            add(konst(self.p2), cx.kin.displacement(&self.second)),
         );
         let l = dot(d, d).sqrt();
-        let e = if l > 0.0 { scale(d, 1.0 / l) } else { [0.0; 3] };
+        // The unit vector, zero for coincident points (-l >= 0).
+        let inv = S::select(-l, || S::c(0.0), || S::c(1.0) / l);
+        let e = scale(d, inv);
         let ld = dot(
             e,
             sub(cx.kin.velocity(&self.first), cx.kin.velocity(&self.second)),
         );
         (e, l, ld)
+    }
+
+    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
+        let (e, l, ld) = self.geometry(cx);
+        let t = (l - self.l0) * self.k + ld * self.c + self.t0;
+        w.force_at(&self.first, scale(e, -t));
+        w.force_at(&self.second, scale(e, t));
+        out[0] = t;
     }
 }
 
@@ -79,13 +90,7 @@ impl ForceElement for PointToPoint {
     fn bodies(&self) -> Vec<Option<usize>> {
         vec![self.first.body, self.second.body]
     }
-    fn apply(&self, cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
-        let (e, l, ld) = self.geometry(cx);
-        let t = self.k * (l - self.l0) + self.c * ld + self.t0;
-        w.force_at(&self.first, scale(e, -t));
-        w.force_at(&self.second, scale(e, t));
-        out[0] = t;
-    }
+    generic_apply!();
     fn potential_energy(&self, cx: &Context<'_>) -> f64 {
         let (_, l, _) = self.geometry(cx);
         let s = l - self.l0;
@@ -181,5 +186,44 @@ mod tests {
         dn[1] -= h;
         let static_fy = -(k * s + t0) * ex[1];
         assert!(((cx(up) - cx(dn)) / (2.0 * h) + static_fy).abs() < 1e-5);
+    }
+    #[test]
+    fn traced_law_is_applied_law_also_for_coincident_points() {
+        use crate::elements::testing::{Rng, assert_trace_matches};
+        let model = model_with_bodies(&[[0.0, 0.0, 1.0], [0.5, 0.2, 0.3]]);
+        let f = crate::functions::Functions::default();
+        let p = |b, o| Point {
+            body: Some(b),
+            offset: o,
+        };
+        let e = PointToPoint::new(
+            "p".into(),
+            &model,
+            p(0, [0.1, 0.8, -0.2]),
+            p(1, [0.0, -0.1, 0.2]),
+            1e6,
+            1e4,
+            2e3,
+        );
+        let mut rng = Rng::new(3);
+        let states: Vec<_> = (0..16).map(|_| rng.state(2, 0.05, 0.5)).collect();
+        assert_trace_matches(&e, &f, &states);
+        // Both points at the same nominal place: at rest l = 0 and the
+        // direction is zero (the select's other branch).
+        let same = PointToPoint::new(
+            "q".into(),
+            &model,
+            p(0, [0.5, 0.2, -0.7]),
+            p(1, [0.0; 3]),
+            1e6,
+            1e4,
+            2e3,
+        );
+        let mut rest = rng.state(2, 0.0, 0.0);
+        rest.v = vec![[0.0; 6]; 2];
+        let mut states = vec![rest];
+        states.extend((0..4).map(|_| rng.state(2, 0.05, 0.5)));
+        let outs = assert_trace_matches(&same, &f, &states);
+        assert_eq!(outs[0][0], 2e3);
     }
 }

@@ -16,6 +16,7 @@
 //! by N and moves the q''-dependent part into M, which is then non-symmetric.
 //! Reports `N` (N), `F` (N), `mu` (-).
 
+use ferrovia_expr::Scalar;
 use ferrovia_model::Point;
 
 use crate::laws::sign::SignRegularisation;
@@ -54,11 +55,29 @@ impl RigidContact {
     }
 
     /// (travelling speed v, creep speed w, signed coefficient mu_s).
-    pub fn creep(&self, cx: &Context<'_>) -> (f64, f64, f64) {
+    pub fn creep<S: Scalar>(&self, cx: &Context<'_, S>) -> (S, S, S) {
         let v = cx.kin.cg_velocity(Some(self.travel_speed_of))[0];
-        let w = v - self.radius * cx.kin.omega(self.wheel.body)[1];
+        let w = v - cx.kin.omega(self.wheel.body)[1] * self.radius;
         let mu = cx.functions.friction(self.creep_law, v, w) * self.sign.sign(w);
         (v, w, mu)
+    }
+
+    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
+        let (_, _, mu) = self.creep(cx);
+        w.force_at(&self.wheel, [-mu, S::c(0.0), S::c(1.0)]);
+        w.force_at(
+            &Point {
+                body: Some(self.support),
+                offset: [0.0; 3],
+            },
+            [S::c(0.0), S::c(0.0), S::c(-1.0)],
+        );
+        out[2] = mu;
+    }
+
+    fn finish_s<S: Scalar>(&self, normal: S, out: &mut [S]) {
+        out[0] = normal;
+        out[1] = out[2] * normal;
     }
 }
 
@@ -75,29 +94,13 @@ impl ForceElement for RigidContact {
         vec![self.wheel.body, Some(self.support)]
     }
 
-    fn apply(&self, cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
-        let (_, _, mu) = self.creep(cx);
-        w.force_at(&self.wheel, [-mu, 0.0, 1.0]);
-        w.force_at(
-            &Point {
-                body: Some(self.support),
-                offset: [0.0; 3],
-            },
-            [0.0, 0.0, -1.0],
-        );
-        out[2] = mu;
-    }
+    generic_apply!(finish);
 
     fn reaction(&self) -> Option<Reaction> {
         Some(Reaction {
             support: self.support,
             normal: [0.0, 0.0, 1.0],
         })
-    }
-
-    fn finish(&self, normal: f64, out: &mut [f64]) {
-        out[0] = normal;
-        out[1] = out[2] * normal;
     }
 }
 
@@ -154,5 +157,49 @@ mod tests {
         e.finish(50_000.0, &mut o);
         assert_eq!(o[0], 50_000.0);
         assert!((o[1] - mu * 50_000.0).abs() < 1e-9);
+    }
+    #[test]
+    fn traced_creep_is_applied_creep_through_zero_creep() {
+        use crate::elements::testing::{Rng, State, assert_trace_matches, functions};
+        let f = functions(vec![(
+            "mu_s",
+            ferrovia_model::FunctionKind::CurtiusKniffler,
+        )]);
+        // A radius exact in binary, so that zero creep is exactly 0.
+        let r = 0.5;
+        let mut rng = Rng::new(8);
+        // Creep w over ±0.6 m/s around 27.78 m/s (|w/w_p| on both sides of 1),
+        // and exactly zero creep.
+        let mut states: Vec<State> = (0..48)
+            .map(|_| {
+                let mut s = rng.state(3, 0.01, 0.1);
+                s.v[0][0] = 27.78;
+                s.v[1][4] = (27.78 - rng.sym(0.6)) / r;
+                s
+            })
+            .collect();
+        let mut zero = rng.state(3, 0.01, 0.1);
+        zero.v[0][0] = 20.0;
+        zero.v[1][4] = 20.0 / r;
+        states.push(zero);
+        for sign in [
+            SignRegularisation::Exact,
+            SignRegularisation::tanh(1e-3).expect("valid"),
+        ] {
+            let e = RigidContact::new(
+                "contact1".into(),
+                Point {
+                    body: Some(1),
+                    offset: [0.0, 0.0, -r],
+                },
+                2,
+                r,
+                0,
+                0,
+                sign,
+            );
+            let outs = assert_trace_matches(&e, &f, &states);
+            assert!(outs.iter().any(|o| o[2] > 0.0) && outs.iter().any(|o| o[2] < 0.0));
+        }
     }
 }

@@ -9,6 +9,7 @@
 //! Reports `force` (the component along the one active axis) when exactly
 //! one axis has parameters, else `fx`, `fy`, `fz`.
 
+use ferrovia_expr::Scalar;
 use ferrovia_model::Point;
 
 use crate::{Context, ForceElement, Wrenches, dot, sub};
@@ -53,13 +54,23 @@ impl SpringDamper {
     }
 
     /// Force on the first body.
-    pub fn force(&self, cx: &Context<'_>) -> [f64; 3] {
+    pub fn force<S: Scalar>(&self, cx: &Context<'_, S>) -> [S; 3] {
         let d = sub(
             cx.kin.displacement(&self.first),
             cx.kin.displacement(&self.second),
         );
         let dv = sub(cx.kin.velocity(&self.first), cx.kin.velocity(&self.second));
-        std::array::from_fn(|i| -self.k[i] * d[i] - self.c[i] * dv[i] + self.f0[i])
+        std::array::from_fn(|i| d[i] * -self.k[i] - dv[i] * self.c[i] + self.f0[i])
+    }
+
+    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
+        let f = self.force(cx);
+        w.force_at(&self.first, f);
+        w.force_at(&self.second, [-f[0], -f[1], -f[2]]);
+        match self.single_axis {
+            Some(i) => out[0] = f[i],
+            None => out.copy_from_slice(&f),
+        }
     }
 }
 
@@ -80,15 +91,7 @@ impl ForceElement for SpringDamper {
         vec![self.first.body, self.second.body]
     }
 
-    fn apply(&self, cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
-        let f = self.force(cx);
-        w.force_at(&self.first, f);
-        w.force_at(&self.second, [-f[0], -f[1], -f[2]]);
-        match self.single_axis {
-            Some(i) => out[0] = f[i],
-            None => out.copy_from_slice(&f),
-        }
-    }
+    generic_apply!();
 
     fn potential_energy(&self, cx: &Context<'_>) -> f64 {
         let d = sub(
@@ -182,5 +185,37 @@ mod tests {
                 st.w[0][i]
             );
         }
+    }
+    #[test]
+    fn traced_law_is_applied_law() {
+        use crate::elements::testing::{Rng, assert_trace_matches};
+        let p = |b, o| Point {
+            body: Some(b),
+            offset: o,
+        };
+        let three = SpringDamper::new(
+            "s".into(),
+            p(0, [1.2, -0.8, 0.3]),
+            p(1, [0.0, 0.1, -0.4]),
+            [1e6, 2e5, 3e6],
+            [1e4, 0.0, 2e3],
+            [0.0, 5e3, -1e5],
+        );
+        let one = SpringDamper::new(
+            "z".into(),
+            p(0, [1.2, -0.8, 0.3]),
+            Point {
+                body: None,
+                offset: [0.0; 3],
+            },
+            [0.0, 0.0, 1e6],
+            [0.0, 0.0, 1e4],
+            [0.0; 3],
+        );
+        let mut rng = Rng::new(2);
+        let states: Vec<_> = (0..16).map(|_| rng.state(2, 0.02, 0.5)).collect();
+        let f = crate::functions::Functions::default();
+        assert_trace_matches(&three, &f, &states);
+        assert_trace_matches(&one, &f, &states);
     }
 }

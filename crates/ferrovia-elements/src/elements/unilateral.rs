@@ -4,6 +4,7 @@
 //! f = max(0, k r + c r') for r > 0, else 0 (N), pushing `first` back (-f)
 //! and `second` forward (+f). Reports `force` = f >= 0.
 
+use ferrovia_expr::Scalar;
 use ferrovia_model::Point;
 
 use crate::laws::ParamError;
@@ -42,6 +43,13 @@ impl Unilateral {
             law: Law::new(k, c)?,
         })
     }
+
+    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
+        let (d, dv) = axial(cx, &self.first, &self.second, self.axis);
+        let f = self.law.eval(d + self.r0, dv);
+        apply_axial(w, &self.first, &self.second, self.axis, -f);
+        out[0] = f;
+    }
 }
 
 impl ForceElement for Unilateral {
@@ -54,12 +62,7 @@ impl ForceElement for Unilateral {
     fn bodies(&self) -> Vec<Option<usize>> {
         vec![self.first.body, self.second.body]
     }
-    fn apply(&self, cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
-        let (d, dv) = axial(cx, &self.first, &self.second, self.axis);
-        let f = self.law.eval(self.r0 + d, dv);
-        apply_axial(w, &self.first, &self.second, self.axis, -f);
-        out[0] = f;
-    }
+    generic_apply!();
     fn potential_energy(&self, cx: &Context<'_>) -> f64 {
         let (d, _) = axial(cx, &self.first, &self.second, self.axis);
         let r = (self.r0 + d).max(0.0);
@@ -117,5 +120,31 @@ mod tests {
         st.u[0][1] = -1e-4;
         st.v[0][1] = 10.0;
         assert_eq!(st.run(0.0, &e)[0], 0.0);
+    }
+    #[test]
+    fn traced_law_is_applied_law_open_closed_and_unloading() {
+        use crate::elements::testing::{Rng, assert_trace_matches};
+        let e = Unilateral::new(
+            "u".into(),
+            Point {
+                body: Some(0),
+                offset: [0.0, 0.0, -0.1],
+            },
+            Point {
+                body: Some(1),
+                offset: [0.0; 3],
+            },
+            2,
+            5e7,
+            3e5,
+            1e-4,
+        )
+        .expect("valid");
+        let mut rng = Rng::new(5);
+        let states: Vec<_> = (0..48).map(|_| rng.state(2, 2e-4, 0.1)).collect();
+        let f = crate::functions::Functions::default();
+        let outs = assert_trace_matches(&e, &f, &states);
+        let pushing = outs.iter().filter(|o| o[0] > 0.0).count();
+        assert!(pushing > 0 && pushing < outs.len(), "{pushing}");
     }
 }

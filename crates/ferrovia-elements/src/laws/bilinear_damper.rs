@@ -8,6 +8,8 @@
 //! sign of v and is the force that resists it: the element applies
 //! `-f_bl(Delta')` to its first body and `+f_bl` to the second.
 
+use ferrovia_expr::Scalar;
+
 use super::{ParamError, non_negative, positive};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,12 +32,13 @@ impl BilinearDamper {
     }
 
     /// f_bl(v), N. Continuous at ±v0.
-    pub fn eval(&self, v: f64) -> f64 {
-        if v.abs() < self.v0 {
-            self.c1 * v
-        } else {
-            (self.c1 * self.v0 + self.c2 * (v.abs() - self.v0)).copysign(v)
-        }
+    pub fn eval<S: Scalar>(&self, v: S) -> S {
+        // Beyond v0, sign(v) = ±1 exactly: the product is the copysign.
+        S::select(
+            v.abs() - self.v0,
+            || ((v.abs() - self.v0) * self.c2 + self.c1 * self.v0) * v.sign(),
+            || v * self.c1,
+        )
     }
 
     /// d f_bl / dv: `c1` for |v| < v0, `c2` from ±v0 on.

@@ -5,8 +5,10 @@
 //! is positive when it pushes the cars apart: the element applies +F to the
 //! leading car j and -F to the trailing car j + 1. Both laws are odd.
 
+use ferrovia_expr::Scalar;
+
 use super::bilinear_damper::BilinearDamper;
-use super::{ParamError, non_negative, sign0};
+use super::{ParamError, non_negative};
 
 /// Coupler with slack and a stiffening knee (spec `coupler_{j}`):
 /// `F = 0` for |Delta| < dx0; `sign(Delta)*k1*(|Delta| - dx0)` up to
@@ -47,16 +49,20 @@ impl Coupler {
     }
 
     /// F(Delta), N.
-    pub fn eval(&self, delta: f64) -> f64 {
+    pub fn eval<S: Scalar>(&self, delta: S) -> S {
         let d = delta.abs();
-        let f = if d < self.dx0 {
-            0.0
-        } else if d <= self.x_knee {
-            self.k1 * (d - self.dx0)
-        } else {
-            self.k1 * (self.x_knee - self.dx0) + self.k2 * (d - self.x_knee)
-        };
-        f * sign0(delta)
+        let f = S::select(
+            d - self.dx0,
+            || {
+                S::select(
+                    S::c(self.x_knee) - d,
+                    || (d - self.dx0) * self.k1,
+                    || (d - self.x_knee) * self.k2 + self.k1 * (self.x_knee - self.dx0),
+                )
+            },
+            || S::c(0.0),
+        );
+        f * delta.sign()
     }
 
     /// Elastic energy stored at Delta, J: the integral of F from 0 to Delta.
@@ -77,12 +83,15 @@ impl Coupler {
     /// (|Delta| > dx0; none in the slack, where the cars do not touch). The
     /// total keeps the sign of Delta: buffers never pull, draw gear never
     /// pushes, so a fast rebound only unloads the gear to zero.
-    pub fn eval_damped(&self, delta: f64, delta_dot: f64, c: f64) -> f64 {
-        if delta.abs() <= self.dx0 {
-            return 0.0;
-        }
-        let s = sign0(delta);
-        s * (s * (self.eval(delta) + c * delta_dot)).max(0.0)
+    pub fn eval_damped<S: Scalar>(&self, delta: S, delta_dot: S, c: f64) -> S {
+        S::select(
+            S::c(self.dx0) - delta.abs(),
+            || S::c(0.0),
+            || {
+                let s = delta.sign();
+                s * (s * (self.eval(delta) + delta_dot * c)).max(S::c(0.0))
+            },
+        )
     }
 
     /// dF/dDelta: 0 in the slack, `k1` from dx0 to x_knee (both included),
@@ -124,8 +133,8 @@ impl InterCarDamper {
     }
 
     /// F(Delta, Delta'), N.
-    pub fn eval(&self, delta: f64, delta_dot: f64) -> f64 {
-        self.damper.eval(delta_dot) + self.k * (delta.abs() - self.x0).max(0.0) * sign0(delta)
+    pub fn eval<S: Scalar>(&self, delta: S, delta_dot: S) -> S {
+        self.damper.eval(delta_dot) + (delta.abs() - self.x0).max(S::c(0.0)) * self.k * delta.sign()
     }
 
     /// dF/dDelta: `k` for |Delta| > x0, else 0.

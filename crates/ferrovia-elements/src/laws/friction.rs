@@ -7,6 +7,8 @@
 //! on the body whose speed it is. Magnitudes (`mu`, `mu_max`) are even in
 //! the speed and non-negative.
 
+use ferrovia_expr::Scalar;
+
 use super::sign::SignRegularisation;
 use super::{ParamError, non_negative, sign0};
 
@@ -30,8 +32,8 @@ impl Coulomb {
     }
 
     /// `mu * sign(v)`, v the sliding speed (m/s).
-    pub fn eval(&self, v: f64) -> f64 {
-        self.mu * self.sign.sign(v)
+    pub fn eval<S: Scalar>(&self, v: S) -> S {
+        self.sign.sign(v) * self.mu
     }
 
     /// d eval / dv (0 for the exact sign).
@@ -76,8 +78,8 @@ impl Stribeck {
     }
 
     /// Coefficient magnitude mu(|v|), v the sliding speed (m/s).
-    pub fn mu(&self, v: f64) -> f64 {
-        self.mu_k + (self.mu_s - self.mu_k) * (-self.alpha_s * v.abs()).exp()
+    pub fn mu<S: Scalar>(&self, v: S) -> S {
+        stribeck(self.mu_s, self.mu_k, self.alpha_s, v)
     }
 
     /// d mu / dv (with d|v|/dv = 0 at v = 0).
@@ -86,7 +88,7 @@ impl Stribeck {
     }
 
     /// Signed coefficient `mu(|v|) * sign(v)` (eq. 4).
-    pub fn eval(&self, v: f64) -> f64 {
+    pub fn eval<S: Scalar>(&self, v: S) -> S {
         self.mu(v) * self.sign.sign(v)
     }
 
@@ -94,6 +96,13 @@ impl Stribeck {
     pub fn derivative(&self, v: f64) -> f64 {
         self.mu_derivative(v) * self.sign.sign(v) + self.mu(v) * self.sign.derivative(v)
     }
+}
+
+/// `mu_k + (mu_s - mu_k)*exp(-alpha_s*|v|)`: the Stribeck magnitude, shared
+/// by [`Stribeck::mu`] and the model's named Stribeck functions.
+#[inline]
+pub fn stribeck<S: Scalar>(mu_s: f64, mu_k: f64, alpha_s: f64, v: S) -> S {
+    (v.abs() * -alpha_s).exp() * (mu_s - mu_k) + mu_k
 }
 
 /// Karwatzki's block friction coefficient for cast-iron P10 brake blocks,
@@ -120,34 +129,44 @@ impl KarwatzkiP10 {
 
     /// The force factor (1.6K + 100)/(8K + 100) and its derivative in 1/N.
     fn force_factor(f_t: f64) -> (f64, f64) {
-        let k = f_t.max(0.0) / 1000.0;
-        let den = 8.0 * k + 100.0;
+        let den = 8.0 * (f_t.max(0.0) / 1000.0) + 100.0;
         let d = if f_t > 0.0 {
             -640.0 / (den * den) / 1000.0
         } else {
             0.0
         };
-        // (1.6K + 100)/(8K + 100) written as 0.2 + 80/(8K + 100): finite for
-        // every finite force (the quotient form is inf/inf = NaN near f64::MAX).
-        (0.2 + 80.0 / den, d)
+        (Self::force_value(f_t), d)
+    }
+
+    /// (1.6K + 100)/(8K + 100) written as 0.2 + 80/(8K + 100): finite for
+    /// every finite force (the quotient form is inf/inf = NaN near f64::MAX).
+    #[inline]
+    fn force_value<S: Scalar>(f_t: S) -> S {
+        let den = f_t.max(S::c(0.0)) / 1000.0 * 8.0 + 100.0;
+        S::c(80.0) / den + 0.2
+    }
+
+    /// (V + 100)/(5V + 100) = 0.2 + 80/(5V + 100), finite for every finite v.
+    #[inline]
+    fn speed_value<S: Scalar>(v: S) -> S {
+        let den = v.abs() * 3.6 * 5.0 + 100.0;
+        S::c(80.0) / den + 0.2
     }
 
     /// The speed factor (V + 100)/(5V + 100) and its derivative in s/m
     /// (with respect to signed v).
     fn speed_factor(v: f64) -> (f64, f64) {
-        let speed = 3.6 * v.abs();
-        let den = 5.0 * speed + 100.0;
-        // (V + 100)/(5V + 100) = 0.2 + 80/(5V + 100), finite for every finite v.
-        (0.2 + 80.0 / den, -400.0 / (den * den) * 3.6 * sign0(v))
+        let den = 5.0 * (3.6 * v.abs()) + 100.0;
+        (Self::speed_value(v), -400.0 / (den * den) * 3.6 * sign0(v))
     }
 
     /// Coefficient magnitude mu_t(F_t, |v|), in (0, 0.6].
-    pub fn mu(&self, f_t: f64, v: f64) -> f64 {
-        0.6 * Self::force_factor(f_t).0 * Self::speed_factor(v).0
+    pub fn mu<S: Scalar>(&self, f_t: S, v: S) -> S {
+        Self::force_value(f_t) * 0.6 * Self::speed_value(v)
     }
 
     /// Signed coefficient `mu_t(F_t, |v|) * sign(v)`.
-    pub fn eval(&self, f_t: f64, v: f64) -> f64 {
+    pub fn eval<S: Scalar>(&self, f_t: S, v: S) -> S {
         self.mu(f_t, v) * self.sign.sign(v)
     }
 
@@ -184,18 +203,18 @@ pub struct CurtiusKniffler;
 
 impl CurtiusKniffler {
     /// Adhesion limit mu_max(v).
-    pub fn mu_max(&self, v: f64) -> f64 {
-        0.161 + 7.5 / (3.6 * v.abs() + 44.0)
+    pub fn mu_max<S: Scalar>(&self, v: S) -> S {
+        S::c(7.5) / (v.abs() * 3.6 + 44.0) + 0.161
     }
 
     /// Creep speed of the peak, w_p(v) (m/s), >= 0.05.
-    pub fn w_p(&self, v: f64) -> f64 {
-        0.05 + 0.01 * v.abs()
+    pub fn w_p<S: Scalar>(&self, v: S) -> S {
+        v.abs() * 0.01 + 0.05
     }
 
     /// Signed coefficient mu_s(v, w).
-    pub fn eval(&self, v: f64, w: f64) -> f64 {
-        self.mu_max(v) * creep_shape(w / self.w_p(v)).0
+    pub fn eval<S: Scalar>(&self, v: S, w: S) -> S {
+        self.mu_max(v) * creep_value(w / self.w_p(v))
     }
 
     /// d mu_s / dw (s/m).
@@ -214,6 +233,20 @@ impl CurtiusKniffler {
         // d/dv g(w/w_p) = g'(x) * (-x/w_p) * w_p'
         d_mu_max * g - self.mu_max(v) * x_dg * d_w_p / w_p
     }
+}
+
+/// g(x) = 2x/(1 + x^2), branch-free: in r = 1/x beyond |x| = 1, so that no
+/// finite x overflows into NaN (the same arithmetic as [`creep_shape`]).
+#[inline]
+fn creep_value<S: Scalar>(x: S) -> S {
+    S::select(
+        S::c(1.0) - x.abs(),
+        || x * 2.0 / (x * x + 1.0),
+        || {
+            let r = S::c(1.0) / x;
+            r * 2.0 / (r * r + 1.0)
+        },
+    )
 }
 
 /// g(x) = 2x/(1 + x^2), g'(x) and x*g'(x), written so that no finite x

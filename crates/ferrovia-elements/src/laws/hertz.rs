@@ -7,6 +7,8 @@
 //! m/N^(2/3). The 3/2 power is Hertz's for two elastic bodies of curved
 //! profile: the contact patch grows with the load, so the contact stiffens.
 
+use ferrovia_expr::Scalar;
+
 use super::{ParamError, positive};
 
 /// Contact constant of a worn tread, `G = 3.86e-8 * R0^-0.115` m/N^(2/3),
@@ -34,12 +36,9 @@ impl Hertz {
     }
 
     /// Normal force N(delta), N.
-    pub fn eval(&self, delta: f64) -> f64 {
-        if delta > 0.0 {
-            (delta / self.g).powf(1.5)
-        } else {
-            0.0
-        }
+    pub fn eval<S: Scalar>(&self, delta: S) -> S {
+        // -delta >= 0: no contact.
+        S::select(-delta, || S::c(0.0), || (delta / self.g).powf(S::c(1.5)))
     }
 
     /// Contact stiffness dN/ddelta = 1.5*N/delta = 1.5*sqrt(delta/G)/G

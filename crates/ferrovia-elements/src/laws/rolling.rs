@@ -4,6 +4,8 @@
 //! applies it *against* the motion. The sign can be regularised to keep
 //! the resistance from chattering at standstill.
 
+use ferrovia_expr::Scalar;
+
 use super::sign::SignRegularisation;
 use super::{ParamError, non_negative, positive, sign0};
 
@@ -47,9 +49,9 @@ impl BearingTorque {
     }
 
     /// M(omega), N m.
-    pub fn eval(&self, omega: f64) -> f64 {
-        let v = self.r * omega;
-        (self.a + self.b * v.abs() + self.c * v * v) * self.sign.sign(v)
+    pub fn eval<S: Scalar>(&self, omega: S) -> S {
+        let v = omega * self.r;
+        (v.abs() * self.b + self.a + v * self.c * v) * self.sign.sign(v)
     }
 
     /// dM/domega, N m s (the exact sign's Dirac at 0 is left out).
@@ -82,8 +84,8 @@ impl AirDrag {
     }
 
     /// F(v), N.
-    pub fn eval(&self, v: f64) -> f64 {
-        self.c_air * v * v * self.sign.sign(v)
+    pub fn eval<S: Scalar>(&self, v: S) -> S {
+        v * self.c_air * v * self.sign.sign(v)
     }
 
     /// dF/dv, N s/m.

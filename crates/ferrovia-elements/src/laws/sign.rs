@@ -10,6 +10,8 @@
 //! Source: ferrovia (the wagon spec asks every model to state its
 //! regularisation, for example tanh(v/v_eps)).
 
+use ferrovia_expr::Scalar;
+
 use super::{ParamError, positive};
 
 /// How sign(v) is evaluated near v = 0. `v_eps` is in the unit of the
@@ -50,12 +52,14 @@ impl SignRegularisation {
         }
     }
 
-    /// The (regularised) sign of `v`, in [-1, 1] and odd in `v`.
-    pub fn sign(&self, v: f64) -> f64 {
+    /// The (regularised) sign of `v`, in [-1, 1] and odd in `v`. Generic
+    /// (branch-free) so that elements can be traced.
+    #[inline]
+    pub fn sign<S: Scalar>(&self, v: S) -> S {
         match *self {
-            Self::Exact => super::sign0(v),
+            Self::Exact => v.sign(),
             Self::Tanh { v_eps } => (v / v_eps).tanh(),
-            Self::Linear { v_eps } => (v / v_eps).clamp(-1.0, 1.0),
+            Self::Linear { v_eps } => (v / v_eps).max(S::c(-1.0)).min(S::c(1.0)),
         }
     }
 

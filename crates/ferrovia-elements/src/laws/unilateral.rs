@@ -8,6 +8,8 @@
 //! with a large r' would otherwise *pull* the pad to the disc, which a
 //! contact cannot do.
 
+use ferrovia_expr::Scalar;
+
 use super::{ParamError, non_negative};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,12 +29,13 @@ impl UnilateralSpringDamper {
     }
 
     /// Contact force f(r, r') >= 0, N.
-    pub fn eval(&self, r: f64, r_dot: f64) -> f64 {
-        if r > 0.0 {
-            (self.k * r + self.c * r_dot).max(0.0)
-        } else {
-            0.0
-        }
+    pub fn eval<S: Scalar>(&self, r: S, r_dot: S) -> S {
+        // -r >= 0: no contact (r = 0 included, whatever r').
+        S::select(
+            -r,
+            || S::c(0.0),
+            || (r * self.k + r_dot * self.c).max(S::c(0.0)),
+        )
     }
 
     /// Whether the force is on its linear branch (in contact and pushing).
