@@ -15,7 +15,9 @@ use ferrovia_eom::{System, Trace};
 use generic_support::{build, model_draw, state};
 use proptest::prelude::*;
 
-/// Largest |a - b| / (|a| + |b| + floor) over M, F and the outputs.
+/// Largest |a - b| / (|a| + |b| + floor) over M, F and the outputs; the
+/// floor (1e-6 of the largest value) covers quantities that are sums of
+/// cancelling terms, such as F at rest (weights against preloads).
 fn mismatch(system: &System, trace: &Trace, t: f64, q: &[f64], qd: &[f64]) -> f64 {
     let n = system.n();
     let mut ws = system.workspace();
@@ -52,7 +54,7 @@ fn mismatch(system: &System, trace: &Trace, t: f64, q: &[f64], qd: &[f64]) -> f6
         .map(|k| {
             let (a, b) = (traced(k), expected[k]);
             assert!(a.is_finite(), "traced value {k} is {a}");
-            (a - b).abs() / (a.abs() + b.abs() + 1e-9 * scale)
+            (a - b).abs() / (a.abs() + b.abs() + 1e-6 * scale)
         })
         .fold(0.0, f64::max)
 }
@@ -91,6 +93,10 @@ fn the_wagon_trace_is_the_builder_at_s0_and_s1() {
     // dense loops would touch (7 x 7 M, 30 Jacobian components per body).
     let roots: Vec<_> = trace.m.iter().chain(&trace.f).copied().collect();
     let live = trace.graph.live(&roots).iter().filter(|l| **l).count();
+    eprintln!(
+        "wagon: {live} live nodes for M and F ({} recorded)",
+        trace.graph.len()
+    );
     assert!(live < 600, "{live} live nodes for M and F");
 }
 
