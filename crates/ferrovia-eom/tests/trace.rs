@@ -100,8 +100,40 @@ fn the_wagon_trace_is_the_builder_at_s0_and_s1() {
     assert!(live < 600, "{live} live nodes for M and F");
 }
 
+fn train(n_wagons: f64) -> System {
+    let path = std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/freight-train.yaml"
+    ));
+    let (model, _) = ferrovia_model::load_model(path, &[("n_wagons".into(), n_wagons)])
+        .unwrap_or_else(|r| panic!("{}", r.render()));
+    System::new(&model).expect("system")
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Couplers in slack, engaged in tension and in compression, past the
+    /// knee (slack 10 mm): relative displacements of +-40 mm between wagons.
+    #[test]
+    fn the_train_trace_is_the_builder(
+        q in prop::collection::vec(-0.04f64..0.04, 21),
+        qd in prop::collection::vec(-0.5f64..0.5, 21),
+        t in 0.0f64..5.0,
+    ) {
+        let system = train(3.0);
+        let trace = system.trace().expect("the train traces");
+        let n = system.n();
+        prop_assert_eq!(n, 21);
+        let mut qd = qd;
+        for (i, c) in system.coordinates().iter().enumerate() {
+            if c.ends_with(".x") || c == "x" {
+                qd[i] += 20.0;
+            }
+        }
+        let e = mismatch(&system, &trace, t, &q, &qd);
+        prop_assert!(e < 1e-12, "mismatch {e:e}");
+    }
 
     #[test]
     fn the_wagon_trace_is_the_builder_at_random_states(
