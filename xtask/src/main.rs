@@ -2,6 +2,9 @@
 //!
 //! - `schema`: writes `schemas/model.schema.json` from `ferrovia_model::spec::Document`.
 //! - `schema --check`: fails when the committed schema is stale.
+//! - `codegen`: writes the generated modules of `crates/ferrovia-codegen/generated/`
+//!   from their traces ([`codegen`]).
+//! - `codegen --check`: fails when one of them is stale.
 //! - `bench`: runs every benchmark case of [`bench::CASES`] (criterion) and
 //!   writes `BENCHMARKS.md` from criterion's estimates.
 //! - `bench --report-only`: writes `BENCHMARKS.md` from the last run's estimates.
@@ -10,6 +13,7 @@
 //!   (kept below the notes marker, so `bench` leaves it alone).
 
 mod case_c;
+mod codegen;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -19,7 +23,7 @@ use anyhow::{Context, Result, bail};
 mod bench;
 mod bench_case_urdf;
 
-const USAGE: &str = "usage: cargo xtask schema [--check] | cargo xtask bench [--report-only] | cargo xtask bench-train [--report-only]";
+const USAGE: &str = "usage: cargo xtask schema [--check] | cargo xtask codegen [--check] | cargo xtask bench [--report-only] | cargo xtask bench-train [--report-only]";
 
 fn main() -> ExitCode {
     match run(std::env::args().skip(1).collect()) {
@@ -36,6 +40,8 @@ fn run(args: Vec<String>) -> Result<ExitCode> {
     match args.as_slice() {
         ["schema"] => schema(false),
         ["schema", "--check"] => schema(true),
+        ["codegen"] => codegen::run(&root(), false),
+        ["codegen", "--check"] => codegen::run(&root(), true),
         ["bench"] => bench_all(false),
         ["bench", "--report-only"] => bench_all(true),
         ["bench-train"] => bench_train(false),
