@@ -16,6 +16,7 @@ macro_rules! exit_codes {
 
 mod args;
 mod assemble;
+mod codegen;
 mod equilibrium;
 mod format;
 mod simulate;
@@ -46,6 +47,7 @@ Examples:
   ferrovia assemble models/two-axle-wagon.yaml --t 5 --set zeta_amp=0.002 --format table
   ferrovia equilibrium models/two-axle-wagon.yaml --scenario stop-braking
   ferrovia simulate models/two-axle-wagon.yaml
+  ferrovia codegen models/two-axle-wagon.yaml --set zeta_amp=0.002 -o wagon.rs
 
 Results go to stdout, diagnostics to stderr (coloured on a terminal unless NO_COLOR is set).
 
@@ -122,6 +124,9 @@ Examples:
         #[arg(short, long, value_name = "FILE")]
         output: Option<PathBuf>,
     },
+    /// Write a model's M, F and element outputs as straight-line Rust
+    #[command(after_help = codegen::AFTER_HELP)]
+    Codegen(codegen::CodegenArgs),
     /// Run a scenario (e.g. stop braking): CSV time series, JSON summary, PNG plots
     #[command(after_help = simulate::AFTER_HELP)]
     Simulate(simulate::SimulateArgs),
@@ -157,6 +162,7 @@ fn main() -> ExitCode {
         Command::Assemble(a) => assemble::run(&a, style),
         Command::Equilibrium(a) => equilibrium::run(&a, style),
         Command::Simulate(a) => simulate::run(&a, style),
+        Command::Codegen(a) => codegen::run(&a, style),
     };
     match result {
         Ok(code) => code,

@@ -674,3 +674,31 @@ fn a_bad_urdf_is_reported_with_its_location() {
         "{e}"
     );
 }
+
+// ---------------------------------------------------------------- codegen
+
+#[test]
+fn codegen_needs_an_output_file() {
+    let o = ferrovia(&["codegen", WAGON]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("--output <FILE.rs>"), "{}", stderr(&o));
+}
+
+#[test]
+fn codegen_of_a_bad_model_is_located_and_writes_nothing() {
+    let bad = scratch(
+        "codegen-bad.yaml",
+        "version: 1\nname: bad\ncoordinates: [z]\nbodies:\n  - name: mass\n    mass: -5\n    joint: { kind: map, z: z }\nelements: []\n",
+    );
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("codegen-bad.rs");
+    let _ = std::fs::remove_file(&out);
+    let o = ferrovia(&["codegen", &bad, "-o", &out.display().to_string()]);
+    assert_eq!(code(&o), 1);
+    let err = stderr(&o);
+    assert!(
+        err.contains("codegen-bad.yaml:6:"),
+        "the mass is on line 6:\n{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!out.exists(), "no module for a model that does not load");
+}
