@@ -1,0 +1,114 @@
+//! Benchmarks, case a with the second back end: the two-axle wagon's M and
+//! F by the module `ferrovia codegen` generated from the builder's trace
+//! (`generated/two_axle_wagon.rs`, `models/two-axle-wagon.yaml` at
+//! `zeta_amp = 0.002`, written by `cargo xtask codegen`) against the
+//! hand-written closed form of `crates/ferrovia-eom/benches/wagon.rs`.
+//!
+//! - `wagon_case_a_compiled/generated_evaluate`: the generated `evaluate`.
+//! - `wagon_case_a_compiled/generated_accelerations`: the same plus the
+//!   closed form's 7x7 LU (`solve7`), so both sides solve alike.
+//! - `wagon_case_a_compiled/closed_form_evaluate`, `.../closed_form_accelerations`:
+//!   the closed form, as in case a.
+//!
+//! At the spec's reference state S1. At start-up both are solved and their
+//! q'' asserted equal to 1e-9 relative (the closed form writes the seed's
+//! rows, the generated code the builder's: M and F differ by an invertible
+//! row transformation, q'' does not).
+//!
+//! Run with `cargo bench -p ferrovia-codegen --features wagon --bench wagon_compiled`.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+
+#[path = "../../ferrovia-eom/benches/closed_form/wagon.rs"]
+#[allow(dead_code)]
+mod closed_form;
+#[rustfmt::skip] // the module exists once `cargo xtask codegen` writes it
+#[path = "../generated/two_axle_wagon.rs"]
+mod generated;
+
+use closed_form::{Wagon, solve7};
+
+const ZETA_AMP: f64 = 0.002;
+
+/// The spec's reference state S1: (t, q, q').
+fn state_s1() -> (f64, [f64; 7], [f64; 7]) {
+    (
+        5.0,
+        [1.3, 0.002, -0.001, 0.0005, -0.0003, 0.0, 0.0],
+        [
+            27.78,
+            0.01,
+            -0.008,
+            0.012,
+            -0.005,
+            27.70 / 0.46,
+            27.70 / 0.455,
+        ],
+    )
+}
+
+/// Asserts once that both sides give the same q'' at S1 (1e-9 relative).
+fn assert_equal(wagon: &Wagon) {
+    let (t, q, qd) = state_s1();
+    let (mut m, mut f) = ([[0.0; 7]; 7], [0.0; 7]);
+    generated::evaluate(t, &q, &qd, &mut m, &mut f);
+    assert!(solve7(&mut m, &mut f), "generated M singular");
+    let (mut mc, mut fc) = ([[0.0; 7]; 7], [0.0; 7]);
+    wagon.evaluate(t, &q, &qd, &mut mc, &mut fc);
+    assert!(solve7(&mut mc, &mut fc), "closed form singular");
+    let diff: f64 = (0..7).map(|i| (f[i] - fc[i]).powi(2)).sum::<f64>().sqrt();
+    let norm: f64 = fc.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let rel = diff / norm;
+    assert!(
+        rel <= 1e-9,
+        "generated code and closed form disagree at S1: rel {rel:e}\ngenerated {f:?}\nclosed form {fc:?}"
+    );
+    eprintln!("wagon case a: generated code and closed form agree at S1, |dq''|/|q''| = {rel:.2e}");
+}
+
+fn bench(c: &mut Criterion) {
+    assert_eq!(generated::N, 7, "the wagon has seven coordinates");
+    let wagon = Wagon::spec_a(ZETA_AMP);
+    assert_equal(&wagon);
+    let (t, q, qd) = state_s1();
+
+    let mut group = c.benchmark_group("wagon_case_a_compiled");
+    group
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3));
+
+    let (mut m, mut f) = ([[0.0; 7]; 7], [0.0; 7]);
+    group.bench_function("generated_evaluate", |b| {
+        b.iter(|| {
+            generated::evaluate(black_box(t), black_box(&q), black_box(&qd), &mut m, &mut f);
+            black_box((&m, &f));
+        })
+    });
+    group.bench_function("generated_accelerations", |b| {
+        b.iter(|| {
+            generated::evaluate(black_box(t), black_box(&q), black_box(&qd), &mut m, &mut f);
+            assert!(solve7(&mut m, &mut f));
+            black_box(&f);
+        })
+    });
+    group.bench_function("closed_form_evaluate", |b| {
+        b.iter(|| {
+            wagon.evaluate(black_box(t), black_box(&q), black_box(&qd), &mut m, &mut f);
+            black_box((&m, &f));
+        })
+    });
+    group.bench_function("closed_form_accelerations", |b| {
+        b.iter(|| {
+            wagon.evaluate(black_box(t), black_box(&q), black_box(&qd), &mut m, &mut f);
+            assert!(solve7(&mut m, &mut f));
+            black_box(&f);
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
