@@ -160,7 +160,22 @@ impl KarwatzkiP10 {
         (Self::speed_value(v), -400.0 / (den * den) * 3.6 * sign0(v))
     }
 
-    /// Coefficient magnitude mu_t(F_t, |v|), in (0, 0.6].
+    /// Coefficient magnitude mu_t(F_t, |v|), in (0, 0.6]. Generic: the
+    /// same formula evaluates numbers or records a trace.
+    ///
+    /// ```
+    /// use ferrovia_elements::laws::KarwatzkiP10;
+    /// use ferrovia_expr::{NoUserFunctions, Sym, trace};
+    ///
+    /// let k = KarwatzkiP10::default();
+    /// let (mu, graph) = trace(|| k.mu(Sym::var(0), Sym::var(1)));
+    /// let tape = graph.tape(&[mu]);
+    /// let mut buf = tape.buffer();
+    /// tape.eval(&[40e3, 27.78], &NoUserFunctions, &mut buf);
+    /// // Equal up to rounding: the trace folds constant factors together.
+    /// let (traced, numeric) = (buf[tape.root(0)], k.mu(40e3, 27.78));
+    /// assert!((traced - numeric).abs() <= 1e-15 * numeric);
+    /// ```
     pub fn mu<S: Scalar>(&self, f_t: S, v: S) -> S {
         Self::force_value(f_t) * 0.6 * Self::speed_value(v)
     }
