@@ -7,8 +7,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use ferrovia::System;
-use ferrovia_codegen::reference::Traced;
-use ferrovia_codegen::{Options, emit_rust};
+use ferrovia_codegen::{CodegenInput, Options, emit_rust};
 
 use crate::args::SetArgs;
 use crate::style::Style;
@@ -48,14 +47,14 @@ pub fn run(a: &CodegenArgs, style: Style) -> Result<ExitCode> {
             a.model.display()
         )
     })?;
-    let traced = trace_system(&system).with_context(|| {
+    let trace = system.trace().with_context(|| {
         format!(
             "cannot trace the equations of motion of `{}`",
             a.model.display()
         )
     })?;
     let code = emit_rust(
-        &traced.input(),
+        &CodegenInput::from(&trace),
         &Options {
             regenerate: regenerate_command(a),
         },
@@ -67,8 +66,8 @@ pub fn run(a: &CodegenArgs, style: Style) -> Result<ExitCode> {
         "{}: wrote {} ({} coordinates, {} outputs, {} lines)",
         a.model.display(),
         a.output.display(),
-        traced.n,
-        traced.outputs.len(),
+        trace.n,
+        trace.outputs.len(),
         code.lines().count()
     );
     Ok(ExitCode::SUCCESS)
@@ -85,18 +84,4 @@ fn regenerate_command(a: &CodegenArgs) -> String {
     }
     s.push_str(&format!(" -o {}", a.output.display()));
     s
-}
-
-/// The recorded equations of motion of `system`.
-///
-/// Branch `gen` only: `System::trace` (ferrovia-eom) is written in
-/// parallel; at merge this becomes `system.trace()` mapped to the emitter's
-/// input. Until then every model is refused with this message.
-fn trace_system(system: &System) -> Result<Traced> {
-    anyhow::bail!(
-        "tracing the equations of motion ({} coordinates) is not part of this build; \
-         hint: `ferrovia codegen` needs `System::trace` (ferrovia-eom), which this branch \
-         does not have yet",
-        system.n()
-    )
 }

@@ -15,7 +15,7 @@
 //! rows, the generated code the builder's: M and F differ by an invertible
 //! row transformation, q'' does not).
 //!
-//! Run with `cargo bench -p ferrovia-codegen --features wagon --bench wagon_compiled`.
+//! Run with `cargo bench -p ferrovia-codegen --bench wagon_compiled` or `cargo xtask bench`.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -25,7 +25,6 @@ use criterion::{Criterion, criterion_group, criterion_main};
 #[path = "../../ferrovia-eom/benches/closed_form/wagon.rs"]
 #[allow(dead_code)]
 mod closed_form;
-#[rustfmt::skip] // the module exists once `cargo xtask codegen` writes it
 #[path = "../generated/two_axle_wagon.rs"]
 mod generated;
 

@@ -427,7 +427,15 @@ impl<'g> Body<'g> {
                 GraphNode::Add(a, b) => format!("{} + {}", self.atom(a), self.atom(b)),
                 GraphNode::Sub(a, b) => format!("{} - {}", self.atom(a), self.atom(b)),
                 GraphNode::Mul(a, b) => format!("{} * {}", self.atom(a), self.atom(b)),
-                GraphNode::Div(a, b) => format!("{} / {}", self.atom(a), self.atom(b)),
+                // Division by a constant as multiplication by its reciprocal
+                // (a division costs several multiplications; the result may
+                // differ from the trace's by an ulp, within the tests' 1e-13).
+                GraphNode::Div(a, b) => match g.constant(b) {
+                    Some(c) if c.is_finite() && c != 0.0 && (1.0 / c).is_finite() => {
+                        format!("{} * {}", self.atom(a), literal(1.0 / c))
+                    }
+                    _ => format!("{} / {}", self.atom(a), self.atom(b)),
+                },
                 GraphNode::Pow(a, b) => match g.constant(b) {
                     Some(2.0) => format!("{} * {}", self.atom(a), self.atom(a)),
                     Some(e) if e.fract() == 0.0 && e.abs() <= MAX_POWI => {

@@ -78,6 +78,21 @@ pub struct CodegenInput<'a> {
     pub output_names: &'a [(String, String)],
 }
 
+impl<'a> From<&'a ferrovia_eom::Trace> for CodegenInput<'a> {
+    fn from(t: &'a ferrovia_eom::Trace) -> Self {
+        CodegenInput {
+            graph: &t.graph,
+            n: t.n,
+            model_name: &t.model_name,
+            coordinates: &t.coordinates,
+            m: &t.m,
+            f: &t.f,
+            outputs: &t.outputs,
+            output_names: &t.output_names,
+        }
+    }
+}
+
 /// How the module is written.
 #[derive(Clone, Debug)]
 pub struct Options {

@@ -55,7 +55,11 @@ pub struct Reference {
 }
 
 /// Every reference trace with its committed module.
-pub const REFERENCES: [Reference; 2] = [
+pub const REFERENCES: [Reference; 3] = [
+    Reference {
+        path: "generated/two_axle_wagon.rs",
+        build: two_axle_wagon,
+    },
     Reference {
         path: "generated/every_node.rs",
         build: every_node,
@@ -68,6 +72,41 @@ pub const REFERENCES: [Reference; 2] = [
 
 /// The command that regenerates the committed modules.
 pub const REGENERATE: &str = "cargo xtask codegen";
+
+impl From<ferrovia_eom::Trace> for Traced {
+    fn from(t: ferrovia_eom::Trace) -> Self {
+        Traced {
+            graph: t.graph,
+            n: t.n,
+            model_name: t.model_name,
+            coordinates: t.coordinates,
+            m: t.m,
+            f: t.f,
+            outputs: t.outputs,
+            output_names: t.output_names,
+        }
+    }
+}
+
+/// Harmonic track amplitude of the wagon's generated module (m): the
+/// spec's reference states S0 and S1 use 2 mm.
+pub const WAGON_ZETA_AMP: f64 = 0.002;
+
+/// The two-axle wagon (`models/two-axle-wagon.yaml`, compiled in, at
+/// `zeta_amp` = [`WAGON_ZETA_AMP`]) traced through the generic builder:
+/// the module case a of BENCHMARKS.md times against a hand-written closed form.
+///
+/// # Panics
+/// If the bundled model does not load or trace (a bug: both are tested).
+pub fn two_axle_wagon() -> Traced {
+    let yaml = include_str!("../../../models/two-axle-wagon.yaml");
+    let loaded = ferrovia_model::load_str("models/two-axle-wagon.yaml", yaml)
+        .unwrap_or_else(|r| panic!("{}", r.render()));
+    let (model, _) = ferrovia_model::compile(&loaded, &[("zeta_amp".into(), WAGON_ZETA_AMP)])
+        .unwrap_or_else(|r| panic!("{}", r.render()));
+    let system = ferrovia_eom::System::new(&model).expect("the wagon's equations of motion");
+    system.trace().expect("the wagon traces").into()
+}
 
 fn names(v: &[&str]) -> Vec<String> {
     v.iter().map(|s| s.to_string()).collect()

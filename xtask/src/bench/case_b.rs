@@ -35,7 +35,7 @@ fn rows(est: &Estimates) -> Result<Vec<Row>> {
         case: "b: stop braking, RK4 dt 5e-4, end to end".into(),
         median_ns: median,
         reference_ns: reference,
-        target: 1.5,
+        target: Some(1.5),
         note: format!(
             "stop {distance:.2} m at {t_stop:.2} s; {:.0} simulated s per wall s (closed form {:.0})",
             t_stop / (median * 1e-9),

@@ -14,7 +14,7 @@ mod case_a;
 mod case_b;
 
 /// The cases, in the order of the table.
-const CASES: &[&Case] = &[&case_a::CASE, &case_b::CASE];
+const CASES: &[&Case] = &[&case_a::CASE, &case_a::COMPILED, &case_b::CASE];
 
 /// Everything after this line in BENCHMARKS.md is kept as written by hand.
 const NOTES_MARKER: &str = "<!-- notes: kept by `cargo xtask bench` -->";
@@ -34,7 +34,8 @@ pub struct Row {
     pub case: String,
     pub median_ns: f64,
     pub reference_ns: f64,
-    pub target: f64,
+    /// Largest ratio that meets the target; None for a row that is reported only.
+    pub target: Option<f64>,
     /// Anything else worth a column (e.g. simulated seconds per wall second).
     pub note: String,
 }
@@ -103,15 +104,19 @@ pub fn bench(root: &Path, run: bool) -> Result<ExitCode> {
     for case in CASES {
         for r in (case.rows)(&est)? {
             let ratio = r.median_ns / r.reference_ns;
-            let met = ratio <= r.target;
-            all_met &= met;
+            let target = match r.target {
+                Some(t) => {
+                    let met = ratio <= t;
+                    all_met &= met;
+                    format!("<= {t} ({})", if met { "met" } else { "not met" })
+                }
+                None => "-".to_string(),
+            };
             rows.push(format!(
-                "| {} | {} | {} | {ratio:.2} | <= {} ({}) | {} |",
+                "| {} | {} | {} | {ratio:.2} | {target} | {} |",
                 r.case,
                 format_ns(r.median_ns),
                 format_ns(r.reference_ns),
-                r.target,
-                if met { "met" } else { "not met" },
                 r.note
             ));
         }
@@ -120,7 +125,11 @@ pub fn bench(root: &Path, run: bool) -> Result<ExitCode> {
         .iter()
         .map(|c| format!("`cargo bench {} -- --noplot`", c.bench_args.join(" ")))
         .collect();
-    let descriptions: Vec<&str> = CASES.iter().map(|c| c.description).collect();
+    let descriptions: Vec<&str> = CASES
+        .iter()
+        .map(|c| c.description)
+        .filter(|d| !d.is_empty())
+        .collect();
 
     let path = root.join("BENCHMARKS.md");
     let notes = std::fs::read_to_string(&path)

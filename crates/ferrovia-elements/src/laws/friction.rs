@@ -250,18 +250,12 @@ impl CurtiusKniffler {
     }
 }
 
-/// g(x) = 2x/(1 + x^2), branch-free: in r = 1/x beyond |x| = 1, so that no
-/// finite x overflows into NaN (the same arithmetic as [`creep_shape`]).
+/// g(x) = 2x/(1 + x^2) as 2/(x + 1/x): one formula for every x, with no
+/// branch and no overflow (x = 0 gives 2/inf = 0, a huge x gives 2/x), so
+/// the traced and generated code need no select between two forms.
 #[inline]
 fn creep_value<S: Scalar>(x: S) -> S {
-    S::select(
-        S::c(1.0) - x.abs(),
-        || x * 2.0 / (x * x + 1.0),
-        || {
-            let r = S::c(1.0) / x;
-            r * 2.0 / (r * r + 1.0)
-        },
-    )
+    S::c(2.0) / (x + S::c(1.0) / x)
 }
 
 /// g(x) = 2x/(1 + x^2), g'(x) and x*g'(x), written so that no finite x
