@@ -30,6 +30,20 @@ impl Coef {
             }
         }
     }
+
+    #[inline]
+    pub(crate) fn eval(&self, buf: &[f64]) -> f64 {
+        match *self {
+            Coef::Const(c) => c,
+            Coef::Slot(s) => buf[s],
+        }
+    }
+
+    fn bind(&mut self, tape: &Tape) {
+        if let Coef::Slot(i) = self {
+            *i = tape.root(*i);
+        }
+    }
 }
 
 /// One displacement component of a body.
@@ -51,55 +65,7 @@ pub(crate) struct Component {
 pub(crate) struct BodyKinematics {
     /// Global indices of the coordinates the body moves with, ascending (m_b entries).
     pub coords: Vec<usize>,
-    terms: Box<[Term]>,
-}
-
-/// What a [`Term`] contributes.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Kind {
-    Value,
-    Dq,
-    Dt,
-    Dqq,
-    Dqt,
-    Dtt,
-}
-
-/// One non-zero coefficient of a component, 16 bytes: `slot` is the tape
-/// slot, or u32::MAX for the constant `c`.
-#[derive(Debug, Clone, Copy)]
-struct Term {
-    c: f64,
-    slot: u32,
-    kind: Kind,
-    k: u8,
-    j: u8,
-    l: u8,
-}
-
-impl Term {
-    fn new(kind: Kind, k: usize, j: usize, l: usize, coef: Coef) -> Term {
-        let (c, slot) = match coef {
-            Coef::Const(c) => (c, u32::MAX),
-            Coef::Slot(s) => (0.0, s as u32),
-        };
-        Term {
-            c,
-            slot,
-            kind,
-            k: k as u8,
-            j: j as u8,
-            l: l as u8,
-        }
-    }
-    #[inline]
-    fn val(&self, buf: &[f64]) -> f64 {
-        if self.slot == u32::MAX {
-            self.c
-        } else {
-            buf[self.slot as usize]
-        }
-    }
+    pub comps: [Component; 6],
 }
 
 /// The coefficient unless it folds to zero (then nothing is recorded).
@@ -182,47 +148,33 @@ impl BodyKinematics {
             body: body.into(),
             message: "six components expected".into(),
         })?;
-        let mut terms = Vec::new();
-        for (k, c) in comps.iter().enumerate() {
-            if !matches!(c.value, Coef::Const(x) if x == 0.0) {
-                terms.push(Term::new(Kind::Value, k, 0, 0, c.value));
-            }
-            for &(j, d) in &c.d_q {
-                terms.push(Term::new(Kind::Dq, k, j, 0, d));
-            }
-            if let Some(d) = c.d_t {
-                terms.push(Term::new(Kind::Dt, k, 0, 0, d));
-            }
-            for &(j, l, d) in &c.d_qq {
-                terms.push(Term::new(Kind::Dqq, k, j, l, d));
-            }
-            for &(j, d) in &c.d_qt {
-                terms.push(Term::new(Kind::Dqt, k, j, 0, d));
-            }
-            if let Some(d) = c.d_tt {
-                terms.push(Term::new(Kind::Dtt, k, 0, 0, d));
-            }
-        }
-        Ok(BodyKinematics {
-            coords,
-            terms: terms.into_boxed_slice(),
-        })
+        Ok(BodyKinematics { coords, comps })
     }
 
     /// Maps expression indices to the slots of `tape`, built from `exprs`.
     pub(crate) fn bind(&mut self, tape: &Tape) {
-        for t in self.terms.iter_mut() {
-            if t.slot != u32::MAX {
-                t.slot = tape.root(t.slot as usize) as u32;
+        for c in &mut self.comps {
+            c.value.bind(tape);
+            for (_, d) in &mut c.d_q {
+                d.bind(tape);
+            }
+            for d in c.d_t.iter_mut().chain(c.d_tt.iter_mut()) {
+                d.bind(tape);
+            }
+            for (_, _, d) in &mut c.d_qq {
+                d.bind(tape);
+            }
+            for (_, d) in &mut c.d_qt {
+                d.bind(tape);
             }
         }
     }
 
     /// Whether every Jacobian entry is a constant (then J^T M_b J is too).
     pub(crate) fn constant_jacobian(&self) -> bool {
-        self.terms
+        self.comps
             .iter()
-            .all(|t| t.kind != Kind::Dq || t.slot == u32::MAX)
+            .all(|c| c.d_q.iter().all(|(_, d)| matches!(d, Coef::Const(_))))
     }
 
     /// Writes the constant Jacobian entries (zeros elsewhere) once, when a
@@ -231,9 +183,11 @@ impl BodyKinematics {
         for col in jac.iter_mut() {
             *col = [0.0; 6];
         }
-        for t in self.terms.iter() {
-            if t.kind == Kind::Dq && t.slot == u32::MAX {
-                jac[t.j as usize][t.k as usize] = t.c;
+        for (k, c) in self.comps.iter().enumerate() {
+            for (j, d) in &c.d_q {
+                if let Coef::Const(x) = *d {
+                    jac[*j][k] = x;
+                }
             }
         }
     }
@@ -252,31 +206,35 @@ impl BodyKinematics {
         bias: &mut [f64; 6],
         jac: &mut [[f64; 6]],
     ) {
-        *u = [0.0; 6];
-        *v = [0.0; 6];
-        *bias = [0.0; 6];
-        for t in self.terms.iter() {
-            let k = t.k as usize;
-            match t.kind {
-                Kind::Value => u[k] = t.val(buf),
-                Kind::Dq => {
-                    let x = if t.slot == u32::MAX {
-                        t.c
-                    } else {
-                        let x = buf[t.slot as usize];
-                        jac[t.j as usize][k] = x;
+        for (k, c) in self.comps.iter().enumerate() {
+            u[k] = c.value.eval(buf);
+            let mut vel = 0.0;
+            for (j, d) in &c.d_q {
+                let x = match *d {
+                    Coef::Const(x) => x,
+                    Coef::Slot(s) => {
+                        let x = buf[s];
+                        jac[*j][k] = x;
                         x
-                    };
-                    v[k] += x * qd[self.coords[t.j as usize]];
-                }
-                Kind::Dt => v[k] += t.val(buf),
-                Kind::Dqq => {
-                    bias[k] +=
-                        t.val(buf) * qd[self.coords[t.j as usize]] * qd[self.coords[t.l as usize]]
-                }
-                Kind::Dqt => bias[k] += 2.0 * t.val(buf) * qd[self.coords[t.j as usize]],
-                Kind::Dtt => bias[k] += t.val(buf),
+                    }
+                };
+                vel += x * qd[self.coords[*j]];
             }
+            if let Some(d) = &c.d_t {
+                vel += d.eval(buf);
+            }
+            v[k] = vel;
+            let mut a = 0.0;
+            for (j, l, d) in &c.d_qq {
+                a += d.eval(buf) * qd[self.coords[*j]] * qd[self.coords[*l]];
+            }
+            for (j, d) in &c.d_qt {
+                a += 2.0 * d.eval(buf) * qd[self.coords[*j]];
+            }
+            if let Some(d) = &c.d_tt {
+                a += d.eval(buf);
+            }
+            bias[k] = a;
         }
     }
 }
