@@ -38,9 +38,12 @@ fn close(a: f64, b: f64, tol: f64, floor: f64) -> bool {
 
 /// Generated M, F, q'' and outputs against the builder's; q'' against the
 /// closed form's.
+#[allow(clippy::needless_range_loop)] // rows and columns of two matrices
 fn check(system: &System, t: f64, q: &[f64; 7], qd: &[f64; 7]) {
     let mut ws = system.workspace();
-    system.accelerations(&mut ws, t, q, qd).expect("builder solves");
+    system
+        .accelerations(&mut ws, t, q, qd)
+        .expect("builder solves");
     let (mut m, mut f) = ([[0.0; 7]; 7], [0.0; 7]);
     generated::evaluate(t, q, qd, &mut m, &mut f);
     // F balances weights of ~2.5e5 N against preloads: round-off is
@@ -82,7 +85,10 @@ fn check(system: &System, t: f64, q: &[f64; 7], qd: &[f64; 7]) {
     let wagon = closed_form::Wagon::spec_a(WAGON_ZETA_AMP);
     let (mut mc, mut fc) = ([[0.0; 7]; 7], [0.0; 7]);
     wagon.evaluate(t, q, qd, &mut mc, &mut fc);
-    assert!(closed_form::solve7(&mut mc, &mut fc), "closed form singular");
+    assert!(
+        closed_form::solve7(&mut mc, &mut fc),
+        "closed form singular"
+    );
     assert!(closed_form::solve7(&mut m, &mut f), "generated M singular");
     let norm = fc.iter().map(|v| v * v).sum::<f64>().sqrt();
     for i in 0..7 {
