@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use ferrovia_codegen::reference::{REFERENCES, REGENERATE};
-use ferrovia_codegen::{Options, emit_rust};
+use ferrovia_codegen::{CodegenInput, Options, emit_rust};
 
 /// The crate the generated modules live in, relative to the repository root.
 const CRATE: &str = "crates/ferrovia-codegen";
@@ -19,7 +19,7 @@ pub fn run(root: &Path, check: bool) -> Result<ExitCode> {
     for r in &REFERENCES {
         let shown = format!("{CRATE}/{}", r.path);
         let path = root.join(CRATE).join(r.path);
-        let fresh = emit_rust(&(r.build)().input(), &opts)
+        let fresh = emit_rust(&CodegenInput::from(&(r.build)()), &opts)
             .with_context(|| format!("cannot generate {shown}"))?;
         let committed = std::fs::read_to_string(&path).ok();
         let unchanged = committed.as_deref() == Some(fresh.as_str());

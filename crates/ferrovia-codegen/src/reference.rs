@@ -4,47 +4,19 @@
 //! and compiled into the tests, which compare them with the recorded
 //! graph's own [`Tape`](ferrovia_expr::Tape) on random states.
 
-use ferrovia_expr::{Graph, Scalar, Sym, UserFunctions, trace};
+use ferrovia_expr::{Scalar, Sym, UserFunctions, trace};
 
-use crate::CodegenInput;
+/// The traces are `ferrovia_eom::Trace`s: the wagon's from the builder,
+/// the synthetic ones built here field by field.
+pub use ferrovia_eom::Trace as Traced;
 
-/// An owned trace with the fields of `ferrovia_eom::Trace`.
-#[derive(Clone, Debug)]
-pub struct Traced {
-    pub graph: Graph,
-    pub n: usize,
-    pub model_name: String,
-    pub coordinates: Vec<String>,
-    /// M row-major (n * n).
-    pub m: Vec<Sym>,
-    pub f: Vec<Sym>,
-    pub outputs: Vec<Sym>,
-    pub output_names: Vec<(String, String)>,
-}
-
-impl Traced {
-    /// The borrowed view [`crate::emit_rust`] takes.
-    pub fn input(&self) -> CodegenInput<'_> {
-        CodegenInput {
-            graph: &self.graph,
-            n: self.n,
-            model_name: &self.model_name,
-            coordinates: &self.coordinates,
-            m: &self.m,
-            f: &self.f,
-            outputs: &self.outputs,
-            output_names: &self.output_names,
-        }
-    }
-
-    /// Variable values in trace slot order (`q`, `t`, `q'`, `q''`).
-    pub fn slots(t: f64, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
-        let mut v = q.to_vec();
-        v.push(t);
-        v.extend_from_slice(qd);
-        v.extend_from_slice(qdd);
-        v
-    }
+/// Variable values in trace slot order (`q`, `t`, `q'`, `q''`).
+pub fn slots(t: f64, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+    let mut v = q.to_vec();
+    v.push(t);
+    v.extend_from_slice(qd);
+    v.extend_from_slice(qdd);
+    v
 }
 
 /// A reference trace, the file its module is committed to (relative to
@@ -73,21 +45,6 @@ pub const REFERENCES: [Reference; 3] = [
 /// The command that regenerates the committed modules.
 pub const REGENERATE: &str = "cargo xtask codegen";
 
-impl From<ferrovia_eom::Trace> for Traced {
-    fn from(t: ferrovia_eom::Trace) -> Self {
-        Traced {
-            graph: t.graph,
-            n: t.n,
-            model_name: t.model_name,
-            coordinates: t.coordinates,
-            m: t.m,
-            f: t.f,
-            outputs: t.outputs,
-            output_names: t.output_names,
-        }
-    }
-}
-
 /// Harmonic track amplitude of the wagon's generated module (m): the
 /// spec's reference states S0 and S1 use 2 mm.
 pub const WAGON_ZETA_AMP: f64 = 0.002;
@@ -105,7 +62,7 @@ pub fn two_axle_wagon() -> Traced {
     let (model, _) = ferrovia_model::compile(&loaded, &[("zeta_amp".into(), WAGON_ZETA_AMP)])
         .unwrap_or_else(|r| panic!("{}", r.render()));
     let system = ferrovia_eom::System::new(&model).expect("the wagon's equations of motion");
-    system.trace().expect("the wagon traces").into()
+    system.trace().expect("the wagon traces")
 }
 
 fn names(v: &[&str]) -> Vec<String> {

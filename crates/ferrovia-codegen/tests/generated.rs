@@ -2,8 +2,8 @@
 //! graph's own tape on random states: the generated code computes what
 //! was traced. And they are current: re-emitting gives the same text.
 
-use ferrovia_codegen::reference::{REFERENCES, REGENERATE, ReferenceUser, Traced};
-use ferrovia_codegen::{Options, emit_rust};
+use ferrovia_codegen::reference::{REFERENCES, REGENERATE, ReferenceUser, Traced, slots};
+use ferrovia_codegen::{CodegenInput, Options, emit_rust};
 use ferrovia_expr::{NoUserFunctions, UserFunctions};
 use proptest::prelude::*;
 
@@ -32,7 +32,7 @@ fn by_tape(
     qd: &[f64],
     qdd: &[f64],
 ) -> (Vec<f64>, Vec<f64>) {
-    let vars = Traced::slots(t, q, qd, qdd);
+    let vars = slots(t, q, qd, qdd);
     let mut mf = tr.m.clone();
     mf.extend_from_slice(&tr.f);
     let run = |roots: &[ferrovia_expr::Sym]| {
@@ -117,7 +117,7 @@ fn committed_modules_are_current() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     for r in &REFERENCES {
         let fresh = emit_rust(
-            &(r.build)().input(),
+            &CodegenInput::from(&(r.build)()),
             &Options {
                 regenerate: REGENERATE.to_string(),
             },
