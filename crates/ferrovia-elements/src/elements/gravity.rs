@@ -69,13 +69,13 @@ mod tests {
     use super::*;
     use crate::elements::testing::Stage;
 
-    #[test]
-    fn weight_at_every_centre_of_gravity_and_its_potential() {
+    /// A model of two fixed bodies (22 t and 1.2 t) under `gravity`.
+    fn two_bodies(gravity: [f64; 3]) -> ferrovia_model::Model {
         let mut model = ferrovia_model::Model {
             name: "t".into(),
             source_name: "t".into(),
             parameters: Default::default(),
-            gravity: [0.0, 0.0, -9.81],
+            gravity,
             coordinates: vec![],
             functions: vec![],
             bodies: vec![],
@@ -95,7 +95,12 @@ mod tests {
                 tree: None,
             });
         }
-        let g = Gravity::new(&model);
+        model
+    }
+
+    #[test]
+    fn weight_at_every_centre_of_gravity_and_its_potential() {
+        let g = Gravity::new(&two_bodies([0.0, 0.0, -9.81]));
         let mut st = Stage::new(2);
         st.u[0][2] = 0.01;
         st.u[1][2] = -0.002;
@@ -114,30 +119,7 @@ mod tests {
     #[test]
     fn traced_weight_is_applied_weight() {
         use crate::elements::testing::{Rng, assert_trace_matches};
-        let mut model = ferrovia_model::Model {
-            name: "t".into(),
-            source_name: "t".into(),
-            parameters: Default::default(),
-            gravity: [0.3, -0.1, -9.81],
-            coordinates: vec![],
-            functions: vec![],
-            bodies: vec![],
-            elements: vec![],
-        };
-        for (i, m) in [22000.0, 1200.0].into_iter().enumerate() {
-            model.bodies.push(ferrovia_model::Body {
-                name: format!("b{i}"),
-                mass: m,
-                inertia: [[0.0; 3]; 3],
-                cg: [0.0; 3],
-                points: Default::default(),
-                joint: ferrovia_model::Joint {
-                    kind: ferrovia_model::JointKind::Fixed,
-                    u: std::array::from_fn(|_| ferrovia_expr::Expr::constant(0.0)),
-                },
-                tree: None,
-            });
-        }
+        let model = two_bodies([0.3, -0.1, -9.81]);
         let mut rng = Rng::new(1);
         let states: Vec<_> = (0..8).map(|_| rng.state(2, 0.1, 1.0)).collect();
         let f = crate::functions::Functions::default();
