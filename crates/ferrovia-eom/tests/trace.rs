@@ -16,8 +16,13 @@ use generic_support::{build, model_draw, state};
 use proptest::prelude::*;
 
 /// Largest |a - b| / (|a| + |b| + floor) over M, F and the outputs; the
-/// floor (1e-6 of the largest value) covers quantities that are sums of
-/// cancelling terms, such as F at rest (weights against preloads).
+/// floor (1e-3 of the largest value) covers quantities that are sums of
+/// cancelling terms, such as F at rest (weights against preloads): a
+/// residual of a few newtons left from terms of 1e5 N carries their
+/// rounding, a few ulps of the largest value, so with the 1e-12 bound the
+/// absolute tolerance is 1e-15 of the largest value. (With a 1e-6 floor a
+/// state was found where F_z2 = -1.9 N differed by 7e-12 N, 0.05 ulp of its
+/// 1e5 N terms; its seed is kept in trace.proptest-regressions.)
 fn mismatch(system: &System, trace: &Trace, t: f64, q: &[f64], qd: &[f64]) -> f64 {
     let n = system.n();
     let mut ws = system.workspace();
@@ -54,7 +59,7 @@ fn mismatch(system: &System, trace: &Trace, t: f64, q: &[f64], qd: &[f64]) -> f6
         .map(|k| {
             let (a, b) = (traced(k), expected[k]);
             assert!(a.is_finite(), "traced value {k} is {a}");
-            (a - b).abs() / (a.abs() + b.abs() + 1e-6 * scale)
+            (a - b).abs() / (a.abs() + b.abs() + 1e-3 * scale)
         })
         .fold(0.0, f64::max)
 }
