@@ -9,7 +9,7 @@
 //! builder projects them with the body Jacobians, so elements never see
 //! generalized coordinates.
 
-use ferrovia_expr::{Scalar, Sym};
+use ferrovia_expr::{Expr, Scalar, Sym};
 use ferrovia_model::Point;
 
 pub type V3 = [f64; 3];
@@ -146,6 +146,10 @@ pub struct Context<'a, S = f64> {
     pub t: S,
     pub kin: Kinematics<'a, S>,
     pub functions: &'a crate::functions::Functions,
+    /// The builder's evaluated time signals: an element bound by
+    /// [`ForceElement::bind_signals`] reads its [`ForceElement::signals`]
+    /// here; empty (`&[]`) for elements used on their own.
+    pub signals: &'a [S],
 }
 
 /// An element kind that cannot be recorded for code generation yet.
@@ -261,6 +265,20 @@ pub trait ForceElement: Send + Sync + std::fmt::Debug {
             }),
         }
     }
+
+    /// Expressions of t alone (slot 0 is t) the element needs at every
+    /// evaluation, such as a brake force command F_t(t). A builder may
+    /// evaluate them once per evaluation for all elements, sharing equal
+    /// ones (the four blocks of a wagon share one command), and bind where
+    /// their values are with [`ForceElement::bind_signals`]. An unbound
+    /// element evaluates them itself.
+    fn signals(&self) -> Vec<Expr> {
+        Vec::new()
+    }
+
+    /// From now on, signal k of [`ForceElement::signals`] is read from
+    /// `Context::signals[at[k]]`.
+    fn bind_signals(&mut self, _at: &[usize]) {}
 
     /// Potential energy stored in the element (J), for energy balances.
     fn potential_energy(&self, _cx: &Context<'_>) -> f64 {

@@ -221,11 +221,12 @@ impl BodyKinematics {
         })
     }
 
-    /// Maps expression indices to the slots of `tape`, built from `exprs`.
-    pub(crate) fn bind(&mut self, tape: &Tape) {
+    /// Maps expression indices to the slots of `tape`, built from `exprs`,
+    /// whose buffer starts at `offset` of the evaluation's tape buffer.
+    pub(crate) fn bind(&mut self, tape: &Tape, offset: usize) {
         for t in self.terms.iter_mut() {
             if t.slot != u32::MAX {
-                t.slot = tape.root(t.slot as usize) as u32;
+                t.slot = (offset + tape.root(t.slot as usize)) as u32;
             }
         }
     }

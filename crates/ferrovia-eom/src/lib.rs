@@ -9,6 +9,7 @@
 
 pub mod equilibrium;
 mod kinematics;
+mod schedule;
 pub mod system;
 mod trace;
 mod tree;

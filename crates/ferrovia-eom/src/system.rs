@@ -23,6 +23,7 @@ use sprs::{CsMat, TriMat};
 
 use crate::EomError;
 use crate::kinematics::BodyKinematics;
+use crate::schedule::{BLOCK_BODIES, Block, ElementInfo, Schedule};
 use crate::trace::{EvalScalar, OwnedBuffers};
 
 /// A reaction-coupled element and where its terms go.
@@ -46,8 +47,9 @@ pub struct System {
     model: Model,
     n: usize,
     bodies: Vec<BodyKinematics>,
-    /// Every non-constant kinematic coefficient of every body, one tape.
-    tape: Tape,
+    /// Every non-constant kinematic coefficient of the bodies of each block
+    /// of the schedule: one tape per block, with its range of the buffer.
+    tapes: Vec<(Tape, std::ops::Range<usize>)>,
     /// Generalized mass per body: mass and inertia (kg, kg m^2).
     mass: Vec<(f64, [[f64; 3]; 3])>,
     elements: Vec<Box<dyn ForceElement>>,
@@ -57,14 +59,14 @@ pub struct System {
     /// Offsets of each body's Jacobian columns in `Workspace::jac`.
     jac_offsets: Vec<usize>,
     reactions: Vec<ReactionTerm>,
-    /// Elements that are not reaction elements, in order.
-    ordinary: Vec<usize>,
+    /// The order of an evaluation, block by block.
+    schedule: Schedule,
     /// Sparsity pattern of M (CSR, values unused) and per-body slots.
     pattern: CsMat<f64>,
     body_slots: Vec<Vec<usize>>,
-    /// Bodies whose Jacobian depends on the state; the others' J^T M_b J is
-    /// summed once into `m_const_csr` (and, for small models, `m_const`).
-    varying: Vec<usize>,
+    /// Per body: whether its Jacobian depends on the state; the others'
+    /// J^T M_b J is summed once into `m_const_csr` (and, for small models, `m_const`).
+    varying: Vec<bool>,
     /// Dense copy of the constant part (column-major), kept only up to
     /// [`DENSE_CONST_MAX`] coordinates so a large sparse model stays linear in memory.
     m_const: Option<DMatrix<f64>>,
@@ -176,8 +178,11 @@ pub(crate) struct Buffers<'a, S> {
 }
 
 impl Workspace {
-    fn buffers(&mut self) -> Buffers<'_, f64> {
-        Buffers {
+    /// The buffers of an evaluation, the dense M and the CSR values of the
+    /// sparse M, borrowed together (field by field: swapping `m_sparse` out
+    /// for a placeholder would allocate, `CsMat::zero` allocates its indptr).
+    fn buffers(&mut self) -> (Buffers<'_, f64>, &mut DMatrix<f64>, &mut [f64]) {
+        let b = Buffers {
             vars: &mut self.vars,
             tape_buf: &mut self.tape_buf,
             qd: &mut self.qd,
@@ -192,7 +197,8 @@ impl Workspace {
             g: &mut self.g,
             outputs: &mut self.outputs,
             f: self.f.as_mut_slice(),
-        }
+        };
+        (b, &mut self.m, self.m_sparse.data_mut())
     }
 }
 
@@ -206,24 +212,76 @@ fn csr_slot(p: &CsMat<f64>, i: usize, j: usize) -> Option<usize> {
 impl System {
     /// Compiles a validated model.
     pub fn new(model: &Model) -> Result<System, EomError> {
+        System::with_block_bodies(model, BLOCK_BODIES)
+    }
+
+    /// [`System::new`] evaluating `block` bodies at a time (see [`crate::schedule`]).
+    pub(crate) fn with_block_bodies(model: &Model, block: usize) -> Result<System, EomError> {
+        let block = block.max(1);
         let n = model.n_coordinates();
         let functions = Functions::from_model(model).map_err(|e| EomError::Model(e.to_string()))?;
         let tree = match model.is_tree() {
             true => Some(crate::tree::TreeSystem::new(model)?),
             false => None,
         };
-        let elements = match tree {
+        let mut elements = match tree {
             Some(_) => Vec::new(),
             None => ferrovia_elements::build(model).map_err(|e| EomError::Model(e.to_string()))?,
         };
+        let infos: Vec<ElementInfo> = elements
+            .iter()
+            .map(|e| ElementInfo {
+                bodies: e.bodies().into_iter().flatten().collect(),
+                couples: e.couples_bodies(),
+                support: e.reaction().map(|r| r.support),
+            })
+            .collect();
+        let schedule = Schedule::new(model.bodies.len(), &infos, block);
+        let reaction_elements: Vec<usize> = (0..elements.len())
+            .filter(|&i| infos[i].support.is_some())
+            .collect();
+        // One tape per block: its bodies' kinematic coefficients and the time
+        // signals of its elements (equal ones once).
         let mut bodies = Vec::with_capacity(model.bodies.len());
-        let mut exprs = Vec::new();
-        for b in &model.bodies {
-            bodies.push(BodyKinematics::compile(&b.joint, &b.name, n, &mut exprs)?);
-        }
-        let tape = Tape::new(&exprs.iter().collect::<Vec<_>>());
-        for b in &mut bodies {
-            b.bind(&tape);
+        let mut tapes = Vec::with_capacity(schedule.blocks.len());
+        let mut buf_len = 0;
+        for blk in &schedule.blocks {
+            let mut exprs = Vec::new();
+            for b in &model.bodies[blk.bodies.clone()] {
+                bodies.push(BodyKinematics::compile(&b.joint, &b.name, n, &mut exprs)?);
+            }
+            let users = blk
+                .elements
+                .iter()
+                .copied()
+                .chain(blk.reactions.iter().map(|&r| reaction_elements[r]));
+            let mut signals = Vec::new();
+            for i in users {
+                let first = exprs.len();
+                for e in elements[i].signals() {
+                    if e.slots().iter().any(|&s| s != 0) {
+                        return Err(EomError::Model(format!(
+                            "element `{}`: a time signal may depend on t only",
+                            elements[i].name()
+                        )));
+                    }
+                    exprs.push(e.with_slots(|_| n));
+                }
+                signals.push((i, first..exprs.len()));
+            }
+            let tape = Tape::new(&exprs.iter().collect::<Vec<_>>());
+            for b in &mut bodies[blk.bodies.clone()] {
+                b.bind(&tape, buf_len);
+            }
+            for (i, range) in signals {
+                if !range.is_empty() {
+                    let at: Vec<usize> = range.map(|k| buf_len + tape.root(k)).collect();
+                    elements[i].bind_signals(&at);
+                }
+            }
+            let range = buf_len..buf_len + tape.len();
+            buf_len = range.end;
+            tapes.push((tape, range));
         }
         let mass = model.bodies.iter().map(|b| (b.mass, b.inertia)).collect();
         let mut out_offsets = Vec::with_capacity(elements.len() + 1);
@@ -340,12 +398,7 @@ impl System {
             }
             r.slots = s;
         }
-        let varying = (0..bodies.len())
-            .filter(|&b| !bodies[b].constant_jacobian())
-            .collect();
-        let ordinary = (0..elements.len())
-            .filter(|&i| elements[i].reaction().is_none())
-            .collect();
+        let varying = bodies.iter().map(|b| !b.constant_jacobian()).collect();
         let sp_symbolic = {
             let (indptr, indices) = (pattern.indptr(), pattern.indices());
             let a = SymbolicSparseColMatRef::new_checked(n, n, indptr.raw_storage(), None, indices);
@@ -356,14 +409,14 @@ impl System {
             model: model.clone(),
             n,
             bodies,
-            tape,
+            tapes,
             mass,
             elements,
             functions,
             out_offsets,
             jac_offsets,
             reactions,
-            ordinary,
+            schedule,
             pattern,
             body_slots,
             varying,
@@ -447,7 +500,7 @@ impl System {
         let (n, nb, z) = (self.n, self.bodies.len(), S::c(0.0));
         OwnedBuffers {
             vars: vec![z; n + 1],
-            tape_buf: self.tape.buffer(),
+            tape_buf: self.tape_buffer(),
             qd: vec![z; n],
             u: vec![[z; 6]; nb],
             v: vec![[z; 6]; nb],
@@ -469,6 +522,16 @@ impl System {
             outputs: vec![z; self.out_offsets[self.elements.len()]],
             f: vec![z; n],
         }
+    }
+
+    /// The buffer of all block tapes, constants in place.
+    fn tape_buffer<S: Scalar>(&self) -> Vec<S> {
+        let len = self.tapes.last().map_or(0, |(_, r)| r.end);
+        let mut buf = vec![S::c(0.0); len];
+        for (tape, range) in &self.tapes {
+            tape.init(&mut buf[range.clone()]);
+        }
+        buf
     }
 
     /// The constant part of M, row-major n x n (for the trace).
@@ -565,22 +628,21 @@ impl System {
             return Err(EomError::SparseWorkspace);
         }
         ws.t = t;
-        self.kinematics_and_forces(&mut ws.buffers(), t, q, qd)
-            .map_err(|e| EomError::Model(e.to_string()))?;
+        let (mut b, m, _) = ws.buffers();
         match &self.m_const {
-            Some(m) => ws.m.as_mut_slice().copy_from_slice(m.as_slice()),
+            Some(c) => m.as_mut_slice().copy_from_slice(c.as_slice()),
             None => {
-                ws.m.fill(0.0);
+                m.fill(0.0);
                 let (indptr, indices) = (self.pattern.indptr(), self.pattern.indices());
                 for i in 0..self.n {
                     for k in indptr.outer_inds_sz(i) {
-                        ws.m[(i, indices[k])] = self.m_const_csr[k];
+                        m[(i, indices[k])] = self.m_const_csr[k];
                     }
                 }
             }
         }
-        self.assemble(&ws.jac, &ws.q_unit, &ws.g, &mut DenseSink(&mut ws.m));
-        Ok(())
+        self.evaluate_into(&mut b, t, q, qd, &mut DenseSink(m))
+            .map_err(|e| EomError::Model(e.to_string()))
     }
 
     /// Evaluates sparse M (CSR values in `ws.m_sparse`, pattern built once) and F.
@@ -602,33 +664,68 @@ impl System {
             return Ok(());
         }
         ws.t = t;
-        self.kinematics_and_forces(&mut ws.buffers(), t, q, qd)
-            .map_err(|e| EomError::Model(e.to_string()))?;
-        // Borrow field by field: swapping `m_sparse` out for a placeholder
-        // would allocate (`CsMat::zero` allocates its indptr).
-        ws.m_sparse.data_mut().copy_from_slice(&self.m_const_csr);
-        let sink = &mut SparseSink(ws.m_sparse.data_mut());
-        self.assemble(&ws.jac, &ws.q_unit, &ws.g, sink);
-        Ok(())
+        let (mut b, _, m) = ws.buffers();
+        m.copy_from_slice(&self.m_const_csr);
+        self.evaluate_into(&mut b, t, q, qd, &mut SparseSink(m))
+            .map_err(|e| EomError::Model(e.to_string()))
     }
 
-    /// Kinematics, element forces and F; reaction terms N0, g, Q_e. Generic:
-    /// numbers for [`System::evaluate`], recorded values for [`System::trace`].
-    pub(crate) fn kinematics_and_forces<S: EvalScalar>(
+    /// Kinematics, element forces, F, the reaction terms N0, g, Q_e, and the
+    /// varying part of M added into `sink` (which holds the constant part).
+    /// Generic: numbers for [`System::evaluate`], recorded values for
+    /// [`System::trace`]. Runs block by block ([`crate::schedule`]).
+    pub(crate) fn evaluate_into<S: EvalScalar>(
         &self,
         ws: &mut Buffers<'_, S>,
         t: S,
         q: &[S],
         qd: &[S],
+        sink: &mut impl MatrixSink<S>,
     ) -> Result<(), Untraceable> {
         ws.vars[..self.n].copy_from_slice(q);
         ws.vars[self.n] = t;
         ws.qd.copy_from_slice(qd);
         let functions = &self.functions;
-        S::eval_tape(&self.tape, ws.vars, functions, ws.tape_buf);
-        for (b, kin) in self.bodies.iter().enumerate() {
+        let zero = S::c(0.0);
+        for w in ws.wrench.iter_mut() {
+            *w = [zero; 6];
+        }
+        ws.f.fill(zero);
+        for &i in &self.schedule.global {
+            let out = &mut ws.outputs[self.out_offsets[i]..self.out_offsets[i + 1]];
+            let cx = Context {
+                t,
+                kin: Kinematics { u: ws.u, v: ws.v },
+                functions,
+                signals: ws.tape_buf,
+            };
+            S::apply(
+                self.elements[i].as_ref(),
+                &cx,
+                &mut Wrenches { w: ws.wrench },
+                out,
+            )?;
+        }
+        for (block, (tape, range)) in self.schedule.blocks.iter().zip(&self.tapes) {
+            S::eval_tape(tape, ws.vars, functions, &mut ws.tape_buf[range.clone()]);
+            self.evaluate_block(block, ws, t, sink)?;
+        }
+        Ok(())
+    }
+
+    /// One block of [`System::evaluate_into`], in the order of the passes
+    /// it replaces: kinematics, elements, reaction terms, F, M.
+    fn evaluate_block<S: EvalScalar>(
+        &self,
+        block: &Block,
+        ws: &mut Buffers<'_, S>,
+        t: S,
+        sink: &mut impl MatrixSink<S>,
+    ) -> Result<(), Untraceable> {
+        let functions = &self.functions;
+        for b in block.bodies.clone() {
             let (o0, o1) = (self.jac_offsets[b], self.jac_offsets[b + 1]);
-            kin.eval(
+            self.bodies[b].eval(
                 ws.tape_buf,
                 ws.qd,
                 &mut ws.u[b],
@@ -638,18 +735,21 @@ impl System {
             );
         }
         let zero = S::c(0.0);
-        for w in ws.wrench.iter_mut() {
-            *w = [zero; 6];
-        }
         let kin = Kinematics { u: ws.u, v: ws.v };
-        let cx = Context { t, kin, functions };
+        let cx = Context {
+            t,
+            kin,
+            functions,
+            signals: ws.tape_buf,
+        };
         let mut wr = Wrenches { w: ws.wrench };
-        for &i in &self.ordinary {
+        for &i in &block.elements {
             let out = &mut ws.outputs[self.out_offsets[i]..self.out_offsets[i + 1]];
             S::apply(self.elements[i].as_ref(), &cx, &mut wr, out)?;
         }
         // Reaction elements: N0 from the support's Newton equation, unit forces.
-        for (r, term) in self.reactions.iter().enumerate() {
+        for &r in &block.reactions {
+            let term = &self.reactions[r];
             let s = term.reaction.support;
             let nrm = term.reaction.normal;
             let (m_s, _) = self.mass[s];
@@ -679,8 +779,8 @@ impl System {
             }
         }
         // F.
-        ws.f.fill(zero);
-        for (b, kb) in self.bodies.iter().enumerate() {
+        for &b in &block.finished {
+            let kb = &self.bodies[b];
             let (m, inertia) = &self.mass[b];
             let a0 = &ws.bias[b];
             let om = [ws.v[b][3], ws.v[b][4], ws.v[b][5]];
@@ -702,37 +802,31 @@ impl System {
                 ws.f[c] += (0..6).map(|k| col[k] * net[k]).sum::<S>();
             }
         }
-        for (r, term) in self.reactions.iter().enumerate() {
+        for &r in &block.reactions {
+            let term = &self.reactions[r];
             for (pos, &c) in term.rows.iter().enumerate() {
                 ws.f[c] += ws.q_unit[r][pos] * ws.n0[r];
             }
         }
-        Ok(())
-    }
-
-    /// M = M_const + sum over varying bodies J^T M_b J - sum Q_e g^T, into
-    /// a dense or sparse sink that already holds M_const.
-    pub(crate) fn assemble<S: Scalar>(
-        &self,
-        jac: &[[S; 6]],
-        q_unit: &[Vec<S>],
-        g: &[Vec<S>],
-        sink: &mut impl MatrixSink<S>,
-    ) {
-        for &b in &self.varying {
-            self.assemble_body(b, jac, sink);
+        // M += J^T M_b J of the varying bodies - Q_e g^T.
+        for b in block.bodies.clone() {
+            if self.varying[b] {
+                self.assemble_body(b, ws.jac, sink);
+            }
         }
-        for (r, term) in self.reactions.iter().enumerate() {
+        for &r in &block.reactions {
+            let term = &self.reactions[r];
             let cols = &self.bodies[term.reaction.support].coords;
             for (ri, &i) in term.rows.iter().enumerate() {
                 for (ci, &j) in cols.iter().enumerate() {
-                    let v = -(q_unit[r][ri] * g[r][ci]);
+                    let v = -(ws.q_unit[r][ri] * ws.g[r][ci]);
                     if v.value() != Some(0.0) {
                         sink.add(term.slots[ri * cols.len() + ci], i, j, v);
                     }
                 }
             }
         }
+        Ok(())
     }
 
     /// J_b^T M_b J_b of body b into the sink.
@@ -955,6 +1049,7 @@ impl System {
             t: ws.t,
             kin: Kinematics { u: &ws.u, v: &ws.v },
             functions: &self.functions,
+            signals: &ws.tape_buf,
         };
         self.elements.iter().map(|e| e.potential_energy(&cx)).sum()
     }
@@ -970,6 +1065,7 @@ impl System {
             t: ws.t,
             kin: Kinematics { u: &ws.u, v: &ws.v },
             functions: &self.functions,
+            signals: &ws.tape_buf,
         };
         let mut out = Vec::with_capacity(self.elements.len());
         let mut w = vec![[0.0; 6]; self.bodies.len()];
@@ -1082,7 +1178,66 @@ fn mat3_vec<S: Scalar>(a: &[[f64; 3]; 3], v: [S; 3]) -> [S; 3] {
 
 #[cfg(test)]
 mod tests {
-    use super::lu_solve_small;
+    use super::{System, lu_solve_small};
+
+    /// Any block size gives the pass-by-pass result (one block): a train of
+    /// 12 wagons (60 bodies) with its couplers engaged in tension and
+    /// compression, blocks of 1 to 64 bodies, so that links, rigid contacts
+    /// and gravity cross block boundaries in every way.
+    #[test]
+    fn every_block_size_evaluates_as_one_block() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../models/freight-train.yaml"
+        );
+        let (model, _) =
+            ferrovia_model::load_model(std::path::Path::new(path), &[("n_wagons".into(), 12.0)])
+                .unwrap_or_else(|r| panic!("{}", r.render()));
+        let n = model.n_coordinates();
+        let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
+        for (i, c) in model.coordinates.iter().enumerate() {
+            let w = i as f64 / 7.0;
+            if c.ends_with(".x") {
+                q[i] = 0.03 * (w * 1.7).sin();
+                qd[i] = 20.0 + 0.3 * w.cos();
+            } else {
+                q[i] = 1e-3 * (w + i as f64).sin();
+                qd[i] = 1e-2 * (w - i as f64).cos() + if c.contains("phik") { 43.0 } else { 0.0 };
+            }
+        }
+        let run = |block: usize| {
+            let system = System::with_block_bodies(&model, block).expect("system");
+            let mut ws = system.sparse_workspace();
+            system
+                .evaluate_sparse(&mut ws, 3.0, &q, &qd)
+                .expect("evaluates");
+            system.solve_sparse(&mut ws).expect("solves");
+            (system, ws)
+        };
+        let (one, reference) = run(64);
+        assert_eq!(one.schedule.blocks.len(), 1);
+        let coupler = |i: usize| one.force(&reference, &format!("coupler{i}"), "force");
+        let forces: Vec<f64> = (1..12).filter_map(coupler).collect();
+        assert_eq!(forces.len(), 11);
+        assert!(forces.iter().any(|&f| f > 1e3) && forces.iter().any(|&f| f < -1e3));
+        let close = |a: &[f64], b: &[f64], what: &str, block: usize| {
+            let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (k, (x, y)) in a.iter().zip(b).enumerate() {
+                assert!(
+                    (x - y).abs() <= 1e-13 * scale,
+                    "blocks of {block}: {what}[{k}] {x} vs {y}"
+                );
+            }
+        };
+        for block in [1, 2, 3, 5, 7, 13, 30] {
+            let (system, ws) = run(block);
+            assert_eq!(system.schedule.blocks.len(), 60usize.div_ceil(block));
+            close(ws.m_sparse.data(), reference.m_sparse.data(), "M", block);
+            close(ws.f.as_slice(), reference.f.as_slice(), "F", block);
+            close(&ws.outputs, &reference.outputs, "outputs", block);
+            close(ws.qdd.as_slice(), reference.qdd.as_slice(), "q''", block);
+        }
+    }
 
     /// Against x known in advance, on matrices that need row exchanges
     /// (zero and tiny leading entries) and on a non-symmetric one.

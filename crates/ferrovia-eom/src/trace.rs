@@ -170,13 +170,13 @@ impl System {
         let qd: Vec<Sym> = (0..n).map(|i| Sym::var(n + 1 + i)).collect();
         let qdd: Vec<Sym> = (0..n).map(|i| Sym::var(2 * n + 1 + i)).collect();
         let mut b = self.owned_buffers::<Sym>();
-        self.kinematics_and_forces(&mut b.borrow(), t, &q, &qd)?;
         let mut m: Vec<Sym> = self
             .constant_mass_row_major()
             .into_iter()
             .map(Sym::c)
             .collect();
-        self.assemble(&b.jac, &b.q_unit, &b.g, &mut RowMajorSink { m: &mut m, n });
+        let sink = &mut RowMajorSink { m: &mut m, n };
+        self.evaluate_into(&mut b.borrow(), t, &q, &qd, sink)?;
         let f = b.f.clone();
         self.finish_reaction_outputs(&b.n0, &b.g, &qdd, &mut b.outputs)?;
         Ok((m, f, b.outputs))

@@ -169,3 +169,110 @@ fn sparse_workspace_memory_is_linear_in_the_train_length() {
         "bytes per wagon {b10:.0} (10 wagons) vs {b100:.0} (100 wagons)"
     );
 }
+
+/// With every coupler inside its slack the wagons do not interact: each
+/// wagon's rows of M and F are those of a lone wagon (the same model with
+/// `n_wagons = 1`) at its own state, at the time its brake signal has
+/// reached (wagon i's block force ramp starts (i-1) lob/c_brake later).
+/// Thirty wagons are 150 bodies, three blocks of the evaluation order, so
+/// two wagons straddle a block boundary.
+#[test]
+fn a_train_in_its_slack_is_its_wagons_one_by_one() {
+    let (n_wagons, t) = (30usize, 3.0);
+    let (lob, c_brake) = (14.0, 250.0);
+    let system = train(n_wagons);
+    let lone = train(1);
+    let n = system.n();
+    let index = |s: &System, name: &str| {
+        s.coordinates()
+            .iter()
+            .position(|c| c == name)
+            .unwrap_or_else(|| panic!("coordinate {name}"))
+    };
+    let local = ["x", "z1", "z2", "zk1", "zk2", "phik1", "phik2"];
+    // Wagon i's state: x within +-4 mm of its neighbours (slack 10 mm),
+    // millimetre vertical motion, rolling at about 20 m/s with some slip.
+    let state_of = |i: usize| -> ([f64; 7], [f64; 7]) {
+        let w = i as f64;
+        let q = [
+            0.004 * (1.3 * w).sin(),
+            1e-3 * (0.7 * w).cos(),
+            -8e-4 * (0.4 * w).sin(),
+            5e-4 * (w + 0.3).sin(),
+            -3e-4 * (w - 0.2).cos(),
+            0.1 * w,
+            -0.05 * w,
+        ];
+        let v = 20.0 + 0.2 * (0.9 * w).cos();
+        let qd = [
+            v,
+            0.01 * (w + 1.0).sin(),
+            -0.008 * w.cos(),
+            0.012 * (2.0 * w).sin(),
+            -0.005 * (w + 0.5).cos(),
+            (v + 0.05 * w.sin()) / 0.46,
+            (v - 0.04 * w.cos()) / 0.455,
+        ];
+        (q, qd)
+    };
+    let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
+    for i in 1..=n_wagons {
+        let (ql, qdl) = state_of(i);
+        for (k, c) in local.iter().enumerate() {
+            let at = index(&system, &format!("wagon{i}.{c}"));
+            q[at] = ql[k];
+            qd[at] = qdl[k];
+        }
+    }
+    let mut ws = system.sparse_workspace();
+    system.evaluate_sparse(&mut ws, t, &q, &qd).expect("train");
+    for i in 1..n_wagons {
+        let f = system.force(&ws, &format!("coupler{i}"), "force");
+        assert_eq!(f, Some(0.0), "coupler{i} is in its slack");
+    }
+    let mut lone_ws = lone.sparse_workspace();
+    for i in 1..=n_wagons {
+        let (ql, qdl) = state_of(i);
+        let mut q1 = vec![0.0; 7];
+        let mut qd1 = vec![0.0; 7];
+        for (k, c) in local.iter().enumerate() {
+            let at = index(&lone, &format!("wagon1.{c}"));
+            q1[at] = ql[k];
+            qd1[at] = qdl[k];
+        }
+        let t_i = t - (i - 1) as f64 * lob / c_brake;
+        lone.evaluate_sparse(&mut lone_ws, t_i, &q1, &qd1)
+            .expect("lone wagon");
+        let rows: Vec<usize> = local
+            .iter()
+            .map(|c| index(&system, &format!("wagon{i}.{c}")))
+            .collect();
+        let lone_rows: Vec<usize> = local
+            .iter()
+            .map(|c| index(&lone, &format!("wagon1.{c}")))
+            .collect();
+        let scale = lone_ws.f.amax();
+        for (a, &r) in rows.iter().enumerate() {
+            let (got, want) = (ws.f[r], lone_ws.f[lone_rows[a]]);
+            assert!(
+                (got - want).abs() <= 1e-12 * scale,
+                "wagon {i}, F[{}]: {got} vs {want}",
+                local[a]
+            );
+            for (b, &c) in rows.iter().enumerate() {
+                let got = ws.m_sparse.get(r, c).copied().unwrap_or(0.0);
+                let want = lone_ws
+                    .m_sparse
+                    .get(lone_rows[a], lone_rows[b])
+                    .copied()
+                    .unwrap_or(0.0);
+                assert!(
+                    (got - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                    "wagon {i}, M[{}, {}]: {got} vs {want}",
+                    local[a],
+                    local[b]
+                );
+            }
+        }
+    }
+}

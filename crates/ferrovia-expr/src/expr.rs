@@ -796,6 +796,41 @@ impl Expr {
         }
     }
 
+    /// The same expression over other slots: `Var(s)` becomes
+    /// `Var(slot(s))`, e.g. an expression of t alone (slot 0) moved into a
+    /// tape over [q, t]. `slot` must be one-to-one on the slots used.
+    ///
+    /// ```
+    /// use ferrovia_expr::{parse, Expr, Symbol};
+    ///
+    /// let vars = |n: &str| (n == "t").then_some(Symbol::Var(0));
+    /// let e = Expr::compile(&parse("2*t + 1").unwrap(), &vars, &|_| None).unwrap();
+    /// let moved = e.with_slots(|s| s + 3);
+    /// assert_eq!(moved.slots(), vec![3]);
+    /// assert_eq!(moved.eval(&[0.0, 0.0, 0.0, 2.0], &|_, _, _| 0.0), 5.0);
+    /// ```
+    pub fn with_slots(&self, slot: impl Fn(usize) -> usize) -> Expr {
+        let nodes = self
+            .nodes
+            .iter()
+            .map(|n| match *n {
+                Node::Var(s) => Node::Var(slot(s)),
+                other => other,
+            })
+            .collect();
+        let mut var_names: Vec<(usize, Box<str>)> = self
+            .var_names
+            .iter()
+            .map(|(s, n)| (slot(*s), n.clone()))
+            .collect();
+        var_names.sort_by_key(|(s, _)| *s);
+        Expr {
+            nodes,
+            var_names,
+            fn_names: self.fn_names.clone(),
+        }
+    }
+
     /// Whether `Var(slot)` occurs.
     pub fn depends_on(&self, slot: usize) -> bool {
         self.nodes

@@ -43,6 +43,8 @@ pub struct BrakeBlock {
     /// `force` as a tape when it is small enough for a stack buffer
     /// ([`FORCE_TAPE`] slots): evaluated without walking the tree.
     force_tape: Option<Tape>,
+    /// Where the builder puts F_t(t) in `Context::signals`, once bound.
+    signal: Option<usize>,
     friction: usize,
     sign: SignRegularisation,
 }
@@ -71,6 +73,7 @@ impl BrakeBlock {
             delta,
             force,
             force_tape,
+            signal: None,
             friction,
             sign,
         }
@@ -80,9 +83,17 @@ impl BrakeBlock {
         [0.0, 0.0, -self.side]
     }
 
-    /// Block force F_t(t) (N), never negative: numerically through the
-    /// small tape when t is a number, else recorded as its formula.
-    pub fn block_force<S: Scalar>(&self, t: S) -> S {
+    /// Block force F_t(t) (N), never negative: the builder's evaluated
+    /// signal once bound, else numerically through the small tape when t is
+    /// a number, else recorded as its formula.
+    pub fn block_force<S: Scalar>(&self, cx: &Context<'_, S>) -> S {
+        if let Some(f) = self.signal.and_then(|k| cx.signals.get(k)) {
+            return match f.value() {
+                Some(f) => S::c(f.max(0.0)),
+                None => f.max(S::c(0.0)),
+            };
+        }
+        let t = cx.t;
         match t.value() {
             Some(t) => S::c(self.block_force_at(t)),
             None => S::expr(&self.force, &[t]).max(S::c(0.0)),
@@ -116,7 +127,7 @@ impl BrakeBlock {
     }
 
     fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
-        let f_t = self.block_force(cx.t);
+        let f_t = self.block_force(cx);
         let v = self.sliding_speed(cx);
         let s = cx.functions.friction(self.friction, f_t, v.abs()) * self.sign.sign(v) * f_t;
         let big_v = s * (self.radius / (self.radius + self.delta));
@@ -153,6 +164,14 @@ impl ForceElement for BrakeBlock {
     }
 
     generic_apply!();
+
+    fn signals(&self) -> Vec<Expr> {
+        vec![self.force.clone()]
+    }
+
+    fn bind_signals(&mut self, at: &[usize]) {
+        self.signal = at.first().copied();
+    }
 }
 
 #[cfg(test)]
@@ -211,12 +230,32 @@ mod tests {
             t: 0.0,
             kin: crate::Kinematics { u: &st.u, v: &st.v },
             functions: &st.functions,
+            signals: &[],
         };
         let z_hanger_front = z1d + 4.8 * thetad;
         assert!((front.sliding_speed(&cx) - (r * phid + z_hanger_front - zkd)).abs() < 1e-12);
         let rear = block(-1.0);
         let z_hanger_rear = z1d - 4.8 * thetad;
         assert!((rear.sliding_speed(&cx) - (r * phid - z_hanger_rear + zkd)).abs() < 1e-12);
+    }
+
+    /// Once bound, the block force is the builder's signal (clamped at 0),
+    /// not the block's own expression (here a constant 40 kN).
+    #[test]
+    fn a_bound_block_reads_its_force_from_the_signals() {
+        let st = stage();
+        let mut b = block(1.0);
+        assert_eq!(b.signals().len(), 1);
+        let at = |signals: &'static [f64]| crate::Context {
+            t: 0.0,
+            kin: crate::Kinematics { u: &st.u, v: &st.v },
+            functions: &st.functions,
+            signals,
+        };
+        assert_eq!(b.block_force(&at(&[])), 40_000.0);
+        b.bind_signals(&[2]);
+        assert_eq!(b.block_force(&at(&[1.0, 2.0, 25_000.0])), 25_000.0);
+        assert_eq!(b.block_force(&at(&[1.0, 2.0, -5.0])), 0.0);
     }
 
     #[test]

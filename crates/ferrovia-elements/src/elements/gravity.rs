@@ -112,6 +112,7 @@ mod tests {
             t: 0.0,
             kin: crate::Kinematics { u: &st.u, v: &st.v },
             functions: &st.functions,
+            signals: &[],
         };
         let v = 22000.0 * 9.81 * 0.01 - 1200.0 * 9.81 * 0.002;
         assert!((g.potential_energy(&cx) - v).abs() < 1e-9);

@@ -174,6 +174,7 @@ mod tests {
                 t: 0.0,
                 kin: crate::Kinematics { u: &uu, v: &vv },
                 functions: &st.functions,
+                signals: &[],
             };
             e.potential_energy(&cx)
         };

@@ -167,6 +167,7 @@ mod tests {
                 t: 0.0,
                 kin: crate::Kinematics { u: &u, v: &v },
                 functions: &st.functions,
+                signals: &[],
             };
             e.potential_energy(&cx)
         };

@@ -37,6 +37,7 @@ impl Stage {
                 v: &self.v,
             },
             functions: &self.functions,
+            signals: &[],
         };
         e.apply(&cx, &mut Wrenches { w: &mut self.w }, &mut out);
         out
@@ -125,6 +126,7 @@ pub fn trace_element(e: &dyn ForceElement, n: usize, functions: &Functions) -> T
             t: Sym::var(0),
             kin: Kinematics { u: &u, v: &v },
             functions,
+            signals: &[],
         };
         e.trace(&cx, &mut Wrenches { w: &mut w }, &mut out)
             .expect("the element traces");
