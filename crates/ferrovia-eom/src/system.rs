@@ -11,6 +11,8 @@
 //! N = N0 + g^T q'' recovered from the support body's Newton equation; its
 //! q''-dependent part moves into M: M -= Q_e g^T, F += Q_e N0.
 
+use std::ops::Range;
+
 use faer::sparse::linalg::lu::{NumericLu, SymbolicLu, factorize_symbolic_lu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use ferrovia_elements::{
@@ -26,9 +28,9 @@ use crate::kinematics::BodyKinematics;
 use crate::schedule::{BLOCK_BODIES, Block, ElementInfo, Schedule};
 use crate::trace::{EvalScalar, OwnedBuffers};
 
-/// A reaction-coupled element and where its terms go.
+/// A reaction-coupled element and where its terms go, while the system is built.
 #[derive(Debug, Clone)]
-struct ReactionTerm {
+struct ReactionBuild {
     element: usize,
     reaction: Reaction,
     /// Coordinates its unit forces act on (rows of Q_e), ascending.
@@ -39,6 +41,64 @@ struct ReactionTerm {
     slots: Vec<usize>,
     /// For each of `bodies`, the position in `rows` of each of its coordinates.
     row_of: Vec<Vec<usize>>,
+}
+
+/// A reaction-coupled element for evaluation: its index lists (those of
+/// [`ReactionBuild`] and the support's coordinates `cols`) are one
+/// contiguous segment of `System::reaction_index`, and its Q_e and g
+/// ranges of the flat workspace arrays, so that a rigid contact reads a
+/// few cache lines instead of a dozen heap blocks.
+#[derive(Debug, Clone)]
+struct ReactionTerm {
+    element: usize,
+    reaction: Reaction,
+    rows: Range<usize>,
+    bodies: Range<usize>,
+    /// Concatenated over `bodies`, one entry per coordinate of each.
+    row_of: Range<usize>,
+    cols: Range<usize>,
+    slots: Range<usize>,
+    /// Its unit generalized forces Q_e (one per row) in `Buffers::q_unit`.
+    q_unit: Range<usize>,
+    /// Its g (one per support coordinate) in `Buffers::g`.
+    g: Range<usize>,
+}
+
+impl ReactionTerm {
+    /// Appends `r`'s lists to `index`; `q_unit` and `g` are the lengths of
+    /// the flat workspace arrays so far.
+    fn pack(
+        r: &ReactionBuild,
+        cols: &[usize],
+        index: &mut Vec<usize>,
+        q_unit: &mut usize,
+        g: &mut usize,
+    ) -> ReactionTerm {
+        let mut push = |xs: &[usize]| {
+            let start = index.len();
+            index.extend_from_slice(xs);
+            start..index.len()
+        };
+        let rows = push(&r.rows);
+        let bodies = push(&r.bodies);
+        let row_of = push(&r.row_of.concat());
+        let cols = push(cols);
+        let slots = push(&r.slots);
+        let qu = *q_unit..*q_unit + r.rows.len();
+        let gr = *g..*g + cols.len();
+        (*q_unit, *g) = (qu.end, gr.end);
+        ReactionTerm {
+            element: r.element,
+            reaction: r.reaction,
+            rows,
+            bodies,
+            row_of,
+            cols,
+            slots,
+            q_unit: qu,
+            g: gr,
+        }
+    }
 }
 
 /// A model compiled for evaluation of M(q, q', t) and F(q, q', t).
@@ -59,8 +119,14 @@ pub struct System {
     /// Offsets of each body's Jacobian columns in `Workspace::jac`.
     jac_offsets: Vec<usize>,
     reactions: Vec<ReactionTerm>,
+    /// The index lists of every reaction term, one segment each.
+    reaction_index: Vec<usize>,
     /// The order of an evaluation, block by block.
     schedule: Schedule,
+    /// Per block, the CSR slots of the rows of M first written in it (every
+    /// row exactly once): a sparse evaluation copies their constant part
+    /// there instead of copying all of M first.
+    m_init: Vec<Vec<std::ops::Range<usize>>>,
     /// Sparsity pattern of M (CSR, values unused) and per-body slots.
     pattern: CsMat<f64>,
     body_slots: Vec<Vec<usize>>,
@@ -98,10 +164,10 @@ pub struct Workspace {
     /// Unit wrenches of reaction elements (nbody).
     unit: Vec<[f64; 6]>,
     /// Unit generalized forces of each reaction element (its rows).
-    q_unit: Vec<Vec<f64>>,
+    q_unit: Vec<f64>,
     /// N0 and g (over the support's coordinates) of each reaction element.
     n0: Vec<f64>,
-    g: Vec<Vec<f64>>,
+    g: Vec<f64>,
     /// Reported element quantities, concatenated (see `System::forces`).
     pub outputs: Vec<f64>,
     /// Mass matrix (n x n) and right-hand side (n) of the last evaluation.
@@ -128,6 +194,10 @@ pub struct Workspace {
 /// row-major matrix of recorded values.
 pub(crate) trait MatrixSink<S> {
     fn add(&mut self, slot: usize, i: usize, j: usize, v: S);
+    /// Before a block adds to them: the CSR slot ranges that take their
+    /// constant part now (see `System::m_init`). Sinks that hold the
+    /// constant part from the start ignore it.
+    fn init(&mut self, _slots: &[std::ops::Range<usize>]) {}
 }
 
 struct DenseSink<'a>(&'a mut DMatrix<f64>);
@@ -138,11 +208,23 @@ impl MatrixSink<f64> for DenseSink<'_> {
     }
 }
 
-struct SparseSink<'a>(&'a mut [f64]);
+/// CSR values; with `init`, the constant part is copied in block by block
+/// (rows just before they are added to, while they are in cache).
+struct SparseSink<'a> {
+    m: &'a mut [f64],
+    init: Option<&'a [f64]>,
+}
 impl MatrixSink<f64> for SparseSink<'_> {
     #[inline]
     fn add(&mut self, slot: usize, _i: usize, _j: usize, v: f64) {
-        self.0[slot] += v;
+        self.m[slot] += v;
+    }
+    fn init(&mut self, slots: &[std::ops::Range<usize>]) {
+        if let Some(c) = self.init {
+            for r in slots {
+                self.m[r.clone()].copy_from_slice(&c[r.clone()]);
+            }
+        }
     }
 }
 
@@ -170,9 +252,9 @@ pub(crate) struct Buffers<'a, S> {
     pub(crate) jac: &'a mut [[S; 6]],
     pub(crate) wrench: &'a mut [[S; 6]],
     pub(crate) unit: &'a mut [[S; 6]],
-    pub(crate) q_unit: &'a mut [Vec<S>],
+    pub(crate) q_unit: &'a mut [S],
     pub(crate) n0: &'a mut [S],
-    pub(crate) g: &'a mut [Vec<S>],
+    pub(crate) g: &'a mut [S],
     pub(crate) outputs: &'a mut [S],
     pub(crate) f: &'a mut [S],
 }
@@ -322,7 +404,7 @@ impl System {
                         .collect()
                 })
                 .collect();
-            reactions.push(ReactionTerm {
+            reactions.push(ReactionBuild {
                 element: ei,
                 reaction: r,
                 rows,
@@ -374,6 +456,29 @@ impl System {
             }
         }
         let pattern: CsMat<f64> = tri.to_csr();
+        let m_init = {
+            // The first block that writes each row (rows no one writes: block 0).
+            let mut first = vec![usize::MAX; n];
+            for (k, blk) in schedule.blocks.iter().enumerate() {
+                let rows = blk.bodies.clone().flat_map(|b| bodies[b].coords.iter());
+                let rows = rows.chain(blk.reactions.iter().flat_map(|&r| reactions[r].rows.iter()));
+                for &i in rows {
+                    first[i] = first[i].min(k);
+                }
+            }
+            let mut init: Vec<Vec<std::ops::Range<usize>>> =
+                vec![Vec::new(); schedule.blocks.len()];
+            let indptr = pattern.indptr();
+            for (i, &k) in first.iter().enumerate() {
+                let slots = indptr.outer_inds_sz(i);
+                let ranges = &mut init[if k == usize::MAX { 0 } else { k }];
+                match ranges.last_mut() {
+                    Some(last) if last.end == slots.start => last.end = slots.end,
+                    _ => ranges.push(slots),
+                }
+            }
+            init
+        };
         let slot = |i, j| {
             csr_slot(&pattern, i, j)
                 .ok_or_else(|| EomError::Model("sparsity pattern is inconsistent".into()))
@@ -399,6 +504,15 @@ impl System {
             r.slots = s;
         }
         let varying = bodies.iter().map(|b| !b.constant_jacobian()).collect();
+        let mut reaction_index = Vec::new();
+        let (mut n_q_unit, mut n_g) = (0, 0);
+        let reactions = reactions
+            .iter()
+            .map(|r| {
+                let cols = &bodies[r.reaction.support].coords;
+                ReactionTerm::pack(r, cols, &mut reaction_index, &mut n_q_unit, &mut n_g)
+            })
+            .collect();
         let sp_symbolic = {
             let (indptr, indices) = (pattern.indptr(), pattern.indices());
             let a = SymbolicSparseColMatRef::new_checked(n, n, indptr.raw_storage(), None, indices);
@@ -416,7 +530,9 @@ impl System {
             out_offsets,
             jac_offsets,
             reactions,
+            reaction_index,
             schedule,
+            m_init,
             pattern,
             body_slots,
             varying,
@@ -432,7 +548,14 @@ impl System {
         let mut dense = (n <= DENSE_CONST_MAX).then(|| DMatrix::zeros(n, n));
         for b in 0..system.bodies.len() {
             if system.bodies[b].constant_jacobian() {
-                system.assemble_body(b, &jac, &mut SparseSink(&mut csr));
+                system.assemble_body(
+                    b,
+                    &jac,
+                    &mut SparseSink {
+                        m: &mut csr,
+                        init: None,
+                    },
+                );
                 if let Some(m) = dense.as_mut() {
                     system.assemble_body(b, &jac, &mut DenseSink(m));
                 }
@@ -508,17 +631,9 @@ impl System {
             jac: self.initial_jacobian(),
             wrench: vec![[z; 6]; nb],
             unit: vec![[z; 6]; nb],
-            q_unit: self
-                .reactions
-                .iter()
-                .map(|r| vec![z; r.rows.len()])
-                .collect(),
+            q_unit: vec![z; self.reactions.last().map_or(0, |r| r.q_unit.end)],
             n0: vec![z; self.reactions.len()],
-            g: self
-                .reactions
-                .iter()
-                .map(|r| vec![z; self.bodies[r.reaction.support].coords.len()])
-                .collect(),
+            g: vec![z; self.reactions.last().map_or(0, |r| r.g.end)],
             outputs: vec![z; self.out_offsets[self.elements.len()]],
             f: vec![z; n],
         }
@@ -665,8 +780,8 @@ impl System {
         }
         ws.t = t;
         let (mut b, _, m) = ws.buffers();
-        m.copy_from_slice(&self.m_const_csr);
-        self.evaluate_into(&mut b, t, q, qd, &mut SparseSink(m))
+        let init = Some(self.m_const_csr.as_slice());
+        self.evaluate_into(&mut b, t, q, qd, &mut SparseSink { m, init })
             .map_err(|e| EomError::Model(e.to_string()))
     }
 
@@ -706,8 +821,15 @@ impl System {
                 out,
             )?;
         }
-        for (block, (tape, range)) in self.schedule.blocks.iter().zip(&self.tapes) {
+        let blocks = self
+            .schedule
+            .blocks
+            .iter()
+            .zip(&self.tapes)
+            .zip(&self.m_init);
+        for ((block, (tape, range)), m_init) in blocks {
             S::eval_tape(tape, ws.vars, functions, &mut ws.tape_buf[range.clone()]);
+            sink.init(m_init);
             self.evaluate_block(block, ws, t, sink)?;
         }
         Ok(())
@@ -748,6 +870,7 @@ impl System {
             S::apply(self.elements[i].as_ref(), &cx, &mut wr, out)?;
         }
         // Reaction elements: N0 from the support's Newton equation, unit forces.
+        let index = &self.reaction_index;
         for &r in &block.reactions {
             let term = &self.reactions[r];
             let s = term.reaction.support;
@@ -757,23 +880,27 @@ impl System {
             let a0 = &ws.bias[s];
             ws.n0[r] = (0..3).map(|k| (w[k] - a0[k] * m_s) * nrm[k]).sum();
             let (o0, _) = (self.jac_offsets[s], self.jac_offsets[s + 1]);
-            for (c, g) in ws.g[r].iter_mut().enumerate() {
+            for (c, g) in ws.g[term.g.clone()].iter_mut().enumerate() {
                 let col = &ws.jac[o0 + c];
                 *g = (col[0] * nrm[0] + col[1] * nrm[1] + col[2] * nrm[2]) * (-m_s);
             }
-            for &b in &term.bodies {
+            let bodies = &index[term.bodies.clone()];
+            for &b in bodies {
                 ws.unit[b] = [zero; 6];
             }
             let e = self.elements[term.element].as_ref();
             let out =
                 &mut ws.outputs[self.out_offsets[term.element]..self.out_offsets[term.element + 1]];
             S::apply(e, &cx, &mut Wrenches { w: ws.unit }, out)?;
-            let qu = &mut ws.q_unit[r];
+            let qu = &mut ws.q_unit[term.q_unit.clone()];
             qu.fill(zero);
-            for (&b, row_of) in term.bodies.iter().zip(&term.row_of) {
-                let o0 = self.jac_offsets[b];
+            let mut row_of = &index[term.row_of.clone()];
+            for &b in bodies {
+                let (o0, o1) = (self.jac_offsets[b], self.jac_offsets[b + 1]);
+                let (mine, rest) = row_of.split_at(o1 - o0);
+                row_of = rest;
                 let unit = &ws.unit[b];
-                for (col, &pos) in ws.jac[o0..o0 + row_of.len()].iter().zip(row_of) {
+                for (col, &pos) in ws.jac[o0..o1].iter().zip(mine) {
                     qu[pos] += (0..6).map(|k| col[k] * unit[k]).sum::<S>();
                 }
             }
@@ -804,8 +931,9 @@ impl System {
         }
         for &r in &block.reactions {
             let term = &self.reactions[r];
-            for (pos, &c) in term.rows.iter().enumerate() {
-                ws.f[c] += ws.q_unit[r][pos] * ws.n0[r];
+            let qu = &ws.q_unit[term.q_unit.clone()];
+            for (&c, &u) in index[term.rows.clone()].iter().zip(qu) {
+                ws.f[c] += u * ws.n0[r];
             }
         }
         // M += J^T M_b J of the varying bodies - Q_e g^T.
@@ -816,12 +944,13 @@ impl System {
         }
         for &r in &block.reactions {
             let term = &self.reactions[r];
-            let cols = &self.bodies[term.reaction.support].coords;
-            for (ri, &i) in term.rows.iter().enumerate() {
+            let (cols, slots) = (&index[term.cols.clone()], &index[term.slots.clone()]);
+            let (qu, g) = (&ws.q_unit[term.q_unit.clone()], &ws.g[term.g.clone()]);
+            for (ri, &i) in index[term.rows.clone()].iter().enumerate() {
                 for (ci, &j) in cols.iter().enumerate() {
-                    let v = -(ws.q_unit[r][ri] * ws.g[r][ci]);
+                    let v = -(qu[ri] * g[ci]);
                     if v.value() != Some(0.0) {
-                        sink.add(term.slots[ri * cols.len() + ci], i, j, v);
+                        sink.add(slots[ri * cols.len() + ci], i, j, v);
                     }
                 }
             }
@@ -948,13 +1077,14 @@ impl System {
     pub(crate) fn finish_reaction_outputs<S: EvalScalar>(
         &self,
         n0: &[S],
-        g: &[Vec<S>],
+        g: &[S],
         qdd: &[S],
         outputs: &mut [S],
     ) -> Result<(), Untraceable> {
         for (r, term) in self.reactions.iter().enumerate() {
-            let cols = &self.bodies[term.reaction.support].coords;
-            let n = n0[r] + cols.iter().zip(&g[r]).map(|(&c, g)| *g * qdd[c]).sum::<S>();
+            let cols = &self.reaction_index[term.cols.clone()];
+            let g = &g[term.g.clone()];
+            let n = n0[r] + cols.iter().zip(g).map(|(&c, g)| *g * qdd[c]).sum::<S>();
             let out =
                 &mut outputs[self.out_offsets[term.element]..self.out_offsets[term.element + 1]];
             S::finish(self.elements[term.element].as_ref(), n, out)?;

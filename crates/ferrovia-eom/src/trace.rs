@@ -194,9 +194,9 @@ pub(crate) struct OwnedBuffers<S> {
     pub(crate) jac: Vec<[S; 6]>,
     pub(crate) wrench: Vec<[S; 6]>,
     pub(crate) unit: Vec<[S; 6]>,
-    pub(crate) q_unit: Vec<Vec<S>>,
+    pub(crate) q_unit: Vec<S>,
     pub(crate) n0: Vec<S>,
-    pub(crate) g: Vec<Vec<S>>,
+    pub(crate) g: Vec<S>,
     pub(crate) outputs: Vec<S>,
     pub(crate) f: Vec<S>,
 }

@@ -53,9 +53,11 @@ impl<U: UserFunctions + ?Sized> UserCalls<f64> for U {
     }
 }
 
+/// 16 bytes (ids and slots are u32): with its output slot an instruction
+/// is 20 bytes, so a large model's tapes stream less memory per evaluation.
 #[derive(Clone, Copy, Debug)]
 enum Op {
-    Var(usize),
+    Var(u32),
     Neg(u32),
     Add(u32, u32),
     Sub(u32, u32),
@@ -67,14 +69,14 @@ enum Op {
     Select(u32, u32, u32),
     /// A two-argument user function (one order).
     User2 {
-        id: usize,
+        id: u32,
         order: u8,
         args: [u32; 2],
     },
     /// Orders 0 ..= count - 1 of a one-argument user function at `arg`,
     /// into `count` consecutive slots.
     Orders {
-        id: usize,
+        id: u32,
         arg: u32,
         count: u8,
     },
@@ -176,7 +178,7 @@ impl Tape {
                             ops.push((
                                 base,
                                 Op::Orders {
-                                    id,
+                                    id: id as u32,
                                     arg: s(args[0]),
                                     count,
                                 },
@@ -191,11 +193,11 @@ impl Tape {
                 Node::User {
                     id, order, args, ..
                 } => Op::User2 {
-                    id,
+                    id: id as u32,
                     order,
                     args: [s(args[0]), s(args[1])],
                 },
-                Node::Var(v) => Op::Var(v),
+                Node::Var(v) => Op::Var(v as u32),
                 Node::Neg(a) => Op::Neg(s(a)),
                 Node::Add(a, c) => Op::Add(s(a), s(c)),
                 Node::Sub(a, c) => Op::Sub(s(a), s(c)),
@@ -267,7 +269,7 @@ impl Tape {
         for &(out, op) in &self.ops {
             let v = |c: u32| buf[c as usize];
             let r = match op {
-                Op::Var(s) => vars[s],
+                Op::Var(s) => vars[s as usize],
                 Op::Neg(a) => -v(a),
                 Op::Add(a, b) => v(a) + v(b),
                 Op::Sub(a, b) => v(a) - v(b),
@@ -277,15 +279,27 @@ impl Tape {
                 Op::F1(f, a) => f.apply(v(a)),
                 Op::F2(f, a, b) => f.apply(v(a), v(b)),
                 Op::Select(c, p, n) => S::select(v(c), || v(p), || v(n)),
-                Op::User2 { id, order, args } => user.call(id, order, &[v(args[0]), v(args[1])]),
+                Op::User2 { id, order, args } => {
+                    user.call(id as usize, order, &[v(args[0]), v(args[1])])
+                }
                 Op::Orders { id, arg, count } => {
                     let x = v(arg);
                     let o = out as usize;
-                    user.call_orders(id, x, &mut buf[o..o + usize::from(count)]);
+                    user.call_orders(id as usize, x, &mut buf[o..o + usize::from(count)]);
                     continue;
                 }
             };
             buf[out as usize] = r;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The instruction layout the memory budget of large models counts on.
+    #[test]
+    fn an_instruction_is_20_bytes() {
+        assert_eq!(std::mem::size_of::<super::Op>(), 16);
+        assert_eq!(std::mem::size_of::<(u32, super::Op)>(), 20);
     }
 }
