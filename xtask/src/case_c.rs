@@ -1,9 +1,16 @@
 //! Benchmark case c: the freight train of N wagons, sparse, N = 1 .. 1000.
 //!
-//! [`run`] runs `cargo bench -p ferrovia-eom --bench train` (unless
-//! `report_only`), reads criterion's medians and the bench's
-//! `memory.json`, fits log-log exponents (time and memory against N) and
-//! returns the BENCHMARKS.md section; [`write`] puts it between its markers.
+//! [`run`] runs `cargo bench -p ferrovia-eom --bench train` [`RUNS`] times
+//! (unless `report_only`), reads criterion's medians after each run and the
+//! bench's `memory.json`, fits log-log exponents (time and memory against
+//! N) and returns the BENCHMARKS.md section; [`write`] puts it between its
+//! markers.
+//!
+//! Why several runs: on the shared 2-core machine one run's exponent moved
+//! by +-0.07 from run to run (other guests' memory traffic changes the cost
+//! of the model sizes that do not fit in L2, minute by minute). Each time is
+//! the fastest of the runs' medians, the least disturbed estimate of what
+//! the code costs, and the section lists every run's exponent as well.
 
 use std::path::Path;
 
@@ -12,6 +19,8 @@ use anyhow::{Context, Result, bail};
 const GROUP: &str = "train_case_c";
 pub const COMMAND: &str = "cargo bench -p ferrovia-eom --bench train -- --noplot";
 const SIZES: [usize; 4] = [1, 10, 100, 1000];
+/// Runs of the bench per report (see the module documentation).
+pub const RUNS: usize = 3;
 pub const BEGIN: &str = "<!-- case c: written by `cargo xtask bench-train` -->";
 pub const END: &str = "<!-- end of case c -->";
 
@@ -27,32 +36,33 @@ pub fn loglog_slope(x: &[f64], y: &[f64]) -> f64 {
 
 /// Runs (or reads) the bench and returns the BENCHMARKS.md section.
 pub fn run(root: &Path, target: &Path, report_only: bool) -> Result<String> {
-    if !report_only {
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let status = std::process::Command::new(cargo)
-            .current_dir(root)
-            .args(COMMAND.split_whitespace().skip(1))
-            .status()
-            .context("cannot run cargo bench")?;
-        if !status.success() {
-            bail!("cargo bench failed: {status}");
-        }
-    }
     let dir = target.join("criterion").join(GROUP);
-    let median = |id: &str, nw: usize| -> Result<f64> {
-        let path = dir
-            .join(id)
-            .join(nw.to_string())
-            .join("new")
-            .join("estimates.json");
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
-        let json: serde_json::Value = serde_json::from_str(&text)
-            .with_context(|| format!("cannot parse {}", path.display()))?;
-        json["median"]["point_estimate"]
-            .as_f64()
-            .with_context(|| format!("no median in {}", path.display()))
-    };
+    // Per run, the medians of evaluate_sparse and solve_sparse for each N.
+    let mut runs: Vec<Run> = Vec::new();
+    for k in 0..if report_only { 1 } else { RUNS } {
+        if !report_only {
+            eprintln!("case c: run {} of {RUNS}: {COMMAND}", k + 1);
+            let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+            let status = std::process::Command::new(cargo)
+                .current_dir(root)
+                .args(COMMAND.split_whitespace().skip(1))
+                .status()
+                .context("cannot run cargo bench")?;
+            if !status.success() {
+                bail!("cargo bench failed: {status}");
+            }
+        }
+        let mut ev = Vec::new();
+        let mut so = Vec::new();
+        for nw in SIZES {
+            ev.push(median(&dir, "evaluate_sparse", nw)?);
+            so.push(median(&dir, "solve_sparse", nw)?);
+        }
+        runs.push(Run {
+            evaluate: ev,
+            solve: so,
+        });
+    }
     let mem_path = dir.join("memory.json");
     let mem: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(&mem_path)
@@ -70,8 +80,13 @@ pub fn run(root: &Path, target: &Path, report_only: bool) -> Result<String> {
     };
     let mut rows = Vec::new();
     let (mut ev, mut so, mut bytes, mut nnz) = (vec![], vec![], vec![], vec![]);
-    for nw in SIZES {
-        let (e, s) = (median("evaluate_sparse", nw)?, median("solve_sparse", nw)?);
+    let fastest = |k: usize, pick: fn(&Run) -> &Vec<f64>| {
+        runs.iter()
+            .map(|r| pick(r)[k])
+            .fold(f64::INFINITY, f64::min)
+    };
+    for (k, nw) in SIZES.into_iter().enumerate() {
+        let (e, s) = (fastest(k, |r| &r.evaluate), fastest(k, |r| &r.solve));
         let b = field(nw, "system_bytes")? + field(nw, "workspace_bytes")?;
         let z = field(nw, "nnz")?;
         rows.push(format!(
@@ -95,6 +110,14 @@ pub fn run(root: &Path, target: &Path, report_only: bool) -> Result<String> {
     let (s_all, s_big) = fit(&so);
     let (b_all, b_big) = fit(&bytes);
     let (z_all, z_big) = fit(&nnz);
+    let per_run = runs
+        .iter()
+        .map(|r| {
+            let (a, b) = fit(&r.evaluate);
+            format!("{a:.3} / {b:.3}")
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
     let linear = [e_big, s_big, b_big, z_big]
         .iter()
         .all(|k| (k - 1.0).abs() <= 0.1);
@@ -107,7 +130,8 @@ pub fn run(root: &Path, target: &Path, report_only: bool) -> Result<String> {
          pattern built once in `System::new`, and F. `solve_sparse`: numeric sparse LU \
          (faer) on the symbolic factorisation built once, solve, residual check. \
          Memory: live bytes of `System` + `System::sparse_workspace()` after a \
-         warm-up solve (counting allocator). Medians of criterion.\n\n\
+         warm-up solve (counting allocator). Times: the fastest of {} runs' \
+         criterion medians (see below).\n\n\
          | N | n | nnz(M) | evaluate_sparse | solve_sparse | System + Workspace | KiB per wagon |\n\
          |---|---|---|---|---|---|---|\n\
          {}\n\n\
@@ -118,15 +142,40 @@ pub fn run(root: &Path, target: &Path, report_only: bool) -> Result<String> {
          | time per solve_sparse | {s_all:.3} | {s_big:.3} |\n\
          | memory (System + Workspace) | {b_all:.3} | {b_big:.3} |\n\
          | nnz(M) | {z_all:.3} | {z_big:.3} |\n\n\
+         Exponents of evaluate_sparse in each run (N = 1..1000 / N = 10..1000): \
+         {per_run}.\n\n\
          Linear scaling (every exponent for N >= 10 within 1 +- 0.1): {}. No allocation \
          per `evaluate_sparse` / `solve_sparse` after warm-up is asserted by \
          `crates/ferrovia-eom/tests/train_sparse.rs`.\n\n\
-         How to reproduce: `cargo xtask bench-train` (runs `{COMMAND}`, honours \
+         How to reproduce: `cargo xtask bench-train` (runs `{COMMAND}` {RUNS} times, honours \
          `CARGO_TARGET_DIR`, rewrites this section only).\n\
          {END}\n",
+        runs.len(),
         rows.join("\n"),
         if linear { "met" } else { "not met" },
     ))
+}
+
+/// One run's criterion medians (ns), one per size of [`SIZES`].
+struct Run {
+    evaluate: Vec<f64>,
+    solve: Vec<f64>,
+}
+
+/// Criterion's median (ns) of `id` at `nw` wagons in the last run.
+fn median(dir: &Path, id: &str, nw: usize) -> Result<f64> {
+    let path = dir
+        .join(id)
+        .join(nw.to_string())
+        .join("new")
+        .join("estimates.json");
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    let json: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("cannot parse {}", path.display()))?;
+    json["median"]["point_estimate"]
+        .as_f64()
+        .with_context(|| format!("no median in {}", path.display()))
 }
 
 fn format_bytes(b: f64) -> String {
