@@ -24,12 +24,14 @@ pub const CASE: Case = Case {
         `crates/ferrovia-codegen/tests/wagon.rs`), timed against the closed form in the same \
         benchmark run (`crates/ferrovia-codegen/benches/wagon_compiled.rs`).",
     rows,
+    runs: 3,
 };
 
 pub const COMPILED: Case = Case {
     bench_args: &["-p", "ferrovia-codegen", "--bench", "wagon_compiled"],
     description: "",
     rows: rows_compiled,
+    runs: 3,
 };
 
 fn rows(est: &Estimates) -> Result<Vec<Row>> {

@@ -19,6 +19,7 @@ pub const CASE: Case = Case {
         to 1e-6 relative before timing). Simulated seconds per wall second = stop time / \
         median.",
     rows,
+    runs: 1,
 };
 
 fn rows(est: &Estimates) -> Result<Vec<Row>> {

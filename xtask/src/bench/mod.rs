@@ -27,6 +27,11 @@ pub struct Case {
     pub description: &'static str,
     /// Table rows from the estimates of the last run.
     pub rows: fn(&Estimates) -> Result<Vec<Row>>,
+    /// How many times to run it: each median in the table is the fastest of
+    /// the runs' medians. Short cases run three times because the shared
+    /// machine's load changes minute by minute (the closed form alone
+    /// measured 52 to 74 ns for the same code).
+    pub runs: usize,
 }
 
 /// One line of the table: builder median against its reference.
@@ -70,20 +75,6 @@ impl Estimates {
 
 pub fn bench(root: &Path, run: bool) -> Result<ExitCode> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    if run {
-        for case in CASES {
-            let status = std::process::Command::new(&cargo)
-                .current_dir(root)
-                .arg("bench")
-                .args(case.bench_args)
-                .args(["--", "--noplot"])
-                .status()
-                .context("cannot run cargo bench")?;
-            if !status.success() {
-                bail!("cargo bench {:?} failed: {status}", case.bench_args);
-            }
-        }
-    }
     let target = match std::env::var_os("CARGO_TARGET_DIR") {
         Some(dir) if !dir.is_empty() => {
             let dir = PathBuf::from(dir);
@@ -99,10 +90,32 @@ pub fn bench(root: &Path, run: bool) -> Result<ExitCode> {
         criterion: target.join("criterion"),
     };
 
+    // Per case, the rows of each run.
+    let mut runs: Vec<Vec<Vec<Row>>> = Vec::new();
+    for case in CASES {
+        let mut case_runs = Vec::new();
+        for _ in 0..if run { case.runs.max(1) } else { 1 } {
+            if run {
+                let status = std::process::Command::new(&cargo)
+                    .current_dir(root)
+                    .arg("bench")
+                    .args(case.bench_args)
+                    .args(["--", "--noplot"])
+                    .status()
+                    .context("cannot run cargo bench")?;
+                if !status.success() {
+                    bail!("cargo bench {:?} failed: {status}", case.bench_args);
+                }
+            }
+            case_runs.push((case.rows)(&est)?);
+        }
+        runs.push(case_runs);
+    }
+
     let mut rows = Vec::new();
     let mut all_met = true;
-    for case in CASES {
-        for r in (case.rows)(&est)? {
+    for case_runs in runs {
+        for r in fastest(case_runs) {
             let ratio = r.median_ns / r.reference_ns;
             let target = match r.target {
                 Some(t) => {
@@ -139,7 +152,9 @@ pub fn bench(root: &Path, run: bool) -> Result<ExitCode> {
     let text = format!(
         "# Benchmarks\n\n\
          Written by `cargo xtask bench` from criterion's medians \
-         (`<target>/criterion/<group>/<id>/new/estimates.json`).\n\n\
+         (`<target>/criterion/<group>/<id>/new/estimates.json`). Case a runs three \
+         times and each median below is the fastest of the three runs' medians (the \
+         shared machine's load changes minute by minute); case b runs once.\n\n\
          - machine: {}\n\
          - date: {}\n\
          - rustc: {}\n\n\
@@ -167,6 +182,38 @@ pub fn bench(root: &Path, run: bool) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// One row per row of the first run: each median the fastest over the
+/// runs, and with several runs the ratio of every run in its note.
+fn fastest(runs: Vec<Vec<Row>>) -> Vec<Row> {
+    let mut it = runs.into_iter();
+    let Some(mut first) = it.next() else {
+        return Vec::new();
+    };
+    let mut ratios: Vec<Vec<f64>> = first
+        .iter()
+        .map(|r| vec![r.median_ns / r.reference_ns])
+        .collect();
+    for run in it {
+        for ((best, r), rs) in first.iter_mut().zip(run).zip(&mut ratios) {
+            rs.push(r.median_ns / r.reference_ns);
+            best.median_ns = best.median_ns.min(r.median_ns);
+            best.reference_ns = best.reference_ns.min(r.reference_ns);
+        }
+    }
+    for (r, rs) in first.iter_mut().zip(ratios) {
+        if rs.len() > 1 {
+            let each: Vec<String> = rs.iter().map(|x| format!("{x:.2}")).collect();
+            r.note = format!(
+                "{}; ratio in each of {} runs: {}",
+                r.note,
+                rs.len(),
+                each.join(", ")
+            );
+        }
+    }
+    first
+}
+
 pub(crate) fn format_ns(ns: f64) -> String {
     if ns >= 1.0e9 {
         format!("{:.3} s", ns / 1.0e9)
@@ -176,5 +223,35 @@ pub(crate) fn format_ns(ns: f64) -> String {
         format!("{:.3} us", ns / 1.0e3)
     } else {
         format!("{ns:.1} ns")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Row, fastest};
+
+    fn row(median_ns: f64, reference_ns: f64) -> Row {
+        Row {
+            case: "a".into(),
+            median_ns,
+            reference_ns,
+            target: Some(1.2),
+            note: "n".into(),
+        }
+    }
+
+    /// Each side takes its fastest run; every run's own ratio is listed.
+    #[test]
+    fn the_fastest_median_of_each_side_and_every_ratio() {
+        let rows = fastest(vec![
+            vec![row(70.0, 60.0)],
+            vec![row(62.0, 52.0)],
+            vec![row(64.0, 55.0)],
+        ]);
+        assert_eq!(rows.len(), 1);
+        assert_eq!((rows[0].median_ns, rows[0].reference_ns), (62.0, 52.0));
+        assert_eq!(rows[0].note, "n; ratio in each of 3 runs: 1.17, 1.19, 1.16");
+        let one = fastest(vec![vec![row(2.0, 1.0)]]);
+        assert_eq!(one[0].note, "n");
     }
 }
