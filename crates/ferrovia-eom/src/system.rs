@@ -1312,7 +1312,7 @@ mod tests {
 
     /// Any block size gives the pass-by-pass result (one block): a train of
     /// 12 wagons (60 bodies) with its couplers engaged in tension and
-    /// compression, blocks of 1 to 64 bodies, so that links, rigid contacts
+    /// compression, blocks of 1 to 30 bodies, so that links, rigid contacts
     /// and gravity cross block boundaries in every way.
     #[test]
     fn every_block_size_evaluates_as_one_block() {
