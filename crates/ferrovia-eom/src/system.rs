@@ -381,11 +381,13 @@ impl System {
         }
         jac_offsets.push(off);
 
-        // Reaction elements.
+        // Reaction elements, in the numbering of the schedule.
         let mut reactions = Vec::new();
-        for (ei, e) in elements.iter().enumerate() {
-            let Some(r) = e.reaction() else { continue };
-            let mut bs: Vec<usize> = e.bodies().into_iter().flatten().collect();
+        for &ei in &reaction_elements {
+            let Some(r) = elements[ei].reaction() else {
+                continue;
+            };
+            let mut bs = infos[ei].bodies.clone();
             bs.sort_unstable();
             bs.dedup();
             let mut rows: Vec<usize> = bs
