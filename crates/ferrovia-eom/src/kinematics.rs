@@ -35,7 +35,11 @@ impl Coef {
 /// One displacement component of a body.
 #[derive(Debug, Clone)]
 pub(crate) struct Component {
+    /// u_k, or for an affine component its constant u_k(0).
     pub value: Coef,
+    /// u_k = u_k(0) + sum of d_q q_j with constant d_q and no t (every
+    /// linear map): evaluated from `d_q` with q, so it takes no tape slot.
+    pub affine: bool,
     /// (local coordinate index, du/dq_j), non-zero only.
     pub d_q: Vec<(usize, Coef)>,
     pub d_t: Option<Coef>,
@@ -62,6 +66,8 @@ const MAX_BODY_COORDINATES: usize = 256;
 enum Kind {
     Value,
     Dq,
+    /// Of an affine component: adds to u as well as to v.
+    DqAffine,
     Dt,
     Dqq,
     Dqt,
@@ -181,8 +187,18 @@ impl BodyKinematics {
             } else {
                 (None, None)
             };
+            let affine = !slots.contains(&t)
+                && d_q.iter().all(|(_, c)| matches!(c, Coef::Const(_)))
+                && d_qq.is_empty();
+            let at_zero = affine
+                .then(|| u.eval(&vec![0.0; n + 1], &|_, _, _| f64::NAN))
+                .filter(|u0| u0.is_finite());
             comps.push(Component {
-                value: Coef::new(u.clone(), exprs),
+                value: match at_zero {
+                    Some(u0) => Coef::Const(u0),
+                    None => Coef::new(u.clone(), exprs),
+                },
+                affine: at_zero.is_some(),
                 d_q,
                 d_t,
                 d_qq,
@@ -199,8 +215,9 @@ impl BodyKinematics {
             if !matches!(c.value, Coef::Const(x) if x == 0.0) {
                 terms.push(Term::new(Kind::Value, k, 0, 0, c.value));
             }
+            let dq = if c.affine { Kind::DqAffine } else { Kind::Dq };
             for &(j, d) in &c.d_q {
-                terms.push(Term::new(Kind::Dq, k, j, 0, d));
+                terms.push(Term::new(dq, k, j, 0, d));
             }
             if let Some(d) = c.d_t {
                 terms.push(Term::new(Kind::Dt, k, 0, 0, d));
@@ -230,34 +247,137 @@ impl BodyKinematics {
             }
         }
     }
+}
 
-    /// Whether every Jacobian entry is a constant (then J^T M_b J is too).
-    pub(crate) fn constant_jacobian(&self) -> bool {
-        self.terms
+/// The compiled kinematics of every body, packed into one array of terms
+/// and one of coordinates that an evaluation reads in order: a body's own
+/// `Vec`s were separate heap blocks, a cache line or more each, read from
+/// memory once per evaluation in a model larger than the cache.
+///
+/// Bodies whose Jacobian is constant and equal (the same wagon, again and
+/// again along a train) share its columns in the Jacobian array: in a model
+/// larger than the cache those columns stay in it.
+#[derive(Debug, Clone)]
+pub(crate) struct Bodies {
+    /// Every body's coordinates, one segment each.
+    coords: Vec<usize>,
+    terms: Vec<Term>,
+    /// Per body, where its segments are (one read per body).
+    spans: Vec<Span>,
+    /// Columns of the Jacobian array (shared ones once).
+    jac_len: usize,
+}
+
+/// Body b's segments of [`Bodies::coords`], of the Jacobian array and of
+/// [`Bodies::terms`].
+#[derive(Debug, Clone, Copy)]
+struct Span {
+    coords: (u32, u32),
+    jac: (u32, u32),
+    terms: (u32, u32),
+}
+
+impl Bodies {
+    /// Packs the bodies, already bound to their tapes.
+    pub(crate) fn new(bodies: &[BodyKinematics]) -> Bodies {
+        let (mut coords, mut terms) = (Vec::new(), Vec::new());
+        let mut spans = Vec::with_capacity(bodies.len());
+        // Constant Jacobians met so far (their entries' bits) -> first column.
+        let mut shared: std::collections::HashMap<Vec<u64>, u32> = Default::default();
+        let mut jac_len = 0u32;
+        for b in bodies {
+            let (c0, t0) = (coords.len() as u32, terms.len() as u32);
+            coords.extend_from_slice(&b.coords);
+            terms.extend_from_slice(&b.terms);
+            let m = b.coords.len() as u32;
+            let constant = b
+                .terms
+                .iter()
+                .all(|t| t.kind != Kind::Dq || t.slot == u32::MAX);
+            let j0 = if constant {
+                let key = constant_columns(&b.terms, b.coords.len())
+                    .iter()
+                    .flatten()
+                    .map(|x| x.to_bits())
+                    .collect();
+                *shared.entry(key).or_insert_with(|| {
+                    jac_len += m;
+                    jac_len - m
+                })
+            } else {
+                jac_len += m;
+                jac_len - m
+            };
+            spans.push(Span {
+                coords: (c0, coords.len() as u32),
+                jac: (j0, j0 + m),
+                terms: (t0, terms.len() as u32),
+            });
+        }
+        Bodies {
+            coords,
+            terms,
+            spans,
+            jac_len: jac_len as usize,
+        }
+    }
+
+    pub(crate) fn len(&self) -> usize {
+        self.spans.len()
+    }
+
+    /// Global indices of body b's coordinates, ascending.
+    #[inline]
+    pub(crate) fn coords(&self, b: usize) -> &[usize] {
+        let (c0, c1) = self.spans[b].coords;
+        &self.coords[c0 as usize..c1 as usize]
+    }
+
+    /// Body b's columns in the Jacobian array (see [`Bodies::initial_jacobian`]),
+    /// one per coordinate; shared with the bodies of an equal constant Jacobian.
+    #[inline]
+    pub(crate) fn cols(&self, b: usize) -> std::ops::Range<usize> {
+        let (j0, j1) = self.spans[b].jac;
+        j0 as usize..j1 as usize
+    }
+
+    fn terms(&self, b: usize) -> &[Term] {
+        let (t0, t1) = self.spans[b].terms;
+        &self.terms[t0 as usize..t1 as usize]
+    }
+
+    /// Whether every Jacobian entry of body b is a constant (then J^T M_b J is too).
+    pub(crate) fn constant_jacobian(&self, b: usize) -> bool {
+        self.terms(b)
             .iter()
             .all(|t| t.kind != Kind::Dq || t.slot == u32::MAX)
     }
 
-    /// Writes the constant Jacobian entries (zeros elsewhere) once, when a
-    /// workspace is made; [`BodyKinematics::eval`] writes only the others.
-    pub(crate) fn init_jacobian<S: Scalar>(&self, jac: &mut [[S; 6]]) {
-        for col in jac.iter_mut() {
-            *col = [S::c(0.0); 6];
-        }
-        for t in self.terms.iter() {
-            if t.kind == Kind::Dq && t.slot == u32::MAX {
-                jac[t.j as usize][t.k as usize] = S::c(t.c);
+    /// The Jacobian array with its constant entries (zeros elsewhere),
+    /// written once when a workspace is made; [`Bodies::eval`] writes only
+    /// the others.
+    pub(crate) fn initial_jacobian<S: Scalar>(&self) -> Vec<[S; 6]> {
+        let mut jac = vec![[S::c(0.0); 6]; self.jac_len];
+        for b in 0..self.len() {
+            let constant = constant_columns(self.terms(b), self.cols(b).len());
+            for (col, c) in jac[self.cols(b)].iter_mut().zip(constant) {
+                *col = c.map(S::c);
             }
         }
+        jac
     }
 
-    /// Evaluates u, twist v, bias a0 = d2u/dt2 at q'' = 0, and the
-    /// non-constant Jacobian entries jac[j][k] = du_k/dq_coords[j] (the
-    /// constant ones are in place since [`BodyKinematics::init_jacobian`]),
-    /// from the evaluated tape buffer `buf`.
+    /// Evaluates body b's u, twist v, bias a0 = d2u/dt2 at q'' = 0, and
+    /// its non-constant Jacobian entries jac[j][k] = du_k/dq_coords[j]
+    /// (`jac` is the body's columns; the constant entries are in place
+    /// since [`Bodies::initial_jacobian`]), from [q, t] and the evaluated
+    /// tape buffer `buf`.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn eval<S: Scalar>(
         &self,
+        b: usize,
+        q: &[S],
         buf: &[S],
         qd: &[S],
         u: &mut [S; 6],
@@ -269,7 +389,8 @@ impl BodyKinematics {
         *u = [zero; 6];
         *v = [zero; 6];
         *bias = [zero; 6];
-        for t in self.terms.iter() {
+        let coords = self.coords(b);
+        for t in self.terms(b) {
             let k = t.k as usize;
             match t.kind {
                 Kind::Value => u[k] = t.val(buf),
@@ -281,16 +402,102 @@ impl BodyKinematics {
                         jac[t.j as usize][k] = x;
                         x
                     };
-                    v[k] += x * qd[self.coords[t.j as usize]];
+                    v[k] += x * qd[coords[t.j as usize]];
+                }
+                Kind::DqAffine => {
+                    let (c, j) = (S::c(t.c), coords[t.j as usize]);
+                    u[k] += c * q[j];
+                    v[k] += c * qd[j];
                 }
                 Kind::Dt => v[k] += t.val(buf),
                 Kind::Dqq => {
-                    bias[k] +=
-                        t.val(buf) * qd[self.coords[t.j as usize]] * qd[self.coords[t.l as usize]]
+                    bias[k] += t.val(buf) * qd[coords[t.j as usize]] * qd[coords[t.l as usize]]
                 }
-                Kind::Dqt => bias[k] += t.val(buf) * 2.0 * qd[self.coords[t.j as usize]],
+                Kind::Dqt => bias[k] += t.val(buf) * 2.0 * qd[coords[t.j as usize]],
                 Kind::Dtt => bias[k] += t.val(buf),
             }
         }
+    }
+}
+
+/// The constant entries of a body's Jacobian columns (zeros elsewhere).
+fn constant_columns(terms: &[Term], m: usize) -> Vec<[f64; 6]> {
+    let mut cols = vec![[0.0; 6]; m];
+    for t in terms {
+        if matches!(t.kind, Kind::Dq | Kind::DqAffine) && t.slot == u32::MAX {
+            cols[t.j as usize][t.k as usize] = t.c;
+        }
+    }
+    cols
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Bodies, BodyKinematics};
+    use ferrovia_expr::{Expr, Tape, UserFunctions};
+    use ferrovia_model::{Joint, JointKind};
+
+    struct NoUser;
+    impl UserFunctions for NoUser {
+        fn call(&self, _: usize, _: u8, _: &[f64]) -> f64 {
+            f64::NAN
+        }
+    }
+
+    /// u, v and the bias of a body whose map mixes an affine component with
+    /// an offset (evaluated from its constant derivatives, no tape slot), a
+    /// quadratic one and a time-dependent one, against the map's
+    /// expressions and derivatives written out by hand.
+    #[test]
+    fn affine_components_are_their_offset_plus_the_jacobian_times_q() {
+        let n = 2;
+        let (q0, q1, t) = (Expr::var(0), Expr::var(1), Expr::var(n));
+        let c = Expr::constant;
+        let u = [
+            &(&c(2.0) * &q0 - &q1) + &c(0.5),
+            c(0.0),
+            &q1 * &q1,
+            c(0.0),
+            &q0 + &(&c(0.1) * &t),
+            c(-0.25),
+        ];
+        let joint = Joint {
+            kind: JointKind::Map,
+            u: u.clone(),
+        };
+        let mut exprs = Vec::new();
+        let mut body = BodyKinematics::compile(&joint, "b", n, &mut exprs).expect("compiles");
+        // The affine x and the constant component take no slot: q1^2 and
+        // its derivative 2 q1 do (the second, 2, folds), and q0 + 0.1 t.
+        assert_eq!(exprs.len(), 3, "{exprs:?}");
+        let tape = Tape::new(&exprs.iter().collect::<Vec<_>>());
+        body.bind(&tape, 0);
+        let bodies = Bodies::new(&[body]);
+        let (q, qd, time) = ([0.3, -1.2], [0.7, 0.4], 2.0);
+        let vars = [q[0], q[1], time];
+        let mut buf = tape.buffer();
+        tape.eval(&vars, &NoUser, &mut buf);
+        let (mut uu, mut v, mut bias) = ([0.0; 6], [0.0; 6], [0.0; 6]);
+        let mut jac = bodies.initial_jacobian::<f64>();
+        bodies.eval(0, &vars, &buf, &qd, &mut uu, &mut v, &mut bias, &mut jac);
+        for (k, e) in u.iter().enumerate() {
+            let want = e.eval(&vars, &|_, _, _| f64::NAN);
+            assert!((uu[k] - want).abs() < 1e-15, "u[{k}] = {} != {want}", uu[k]);
+        }
+        let v_want = [
+            2.0 * qd[0] - qd[1],
+            0.0,
+            2.0 * q[1] * qd[1],
+            0.0,
+            qd[0] + 0.1,
+            0.0,
+        ];
+        let bias_want = [0.0, 0.0, 2.0 * qd[1] * qd[1], 0.0, 0.0, 0.0];
+        for k in 0..6 {
+            assert!((v[k] - v_want[k]).abs() < 1e-15, "v[{k}]");
+            assert!((bias[k] - bias_want[k]).abs() < 1e-15, "bias[{k}]");
+        }
+        assert_eq!(jac[0], [2.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+        assert_eq!(jac[1], [-1.0, 0.0, 2.0 * q[1], 0.0, 0.0, 0.0]);
     }
 }

@@ -24,7 +24,7 @@ use nalgebra::{DMatrix, DVector};
 use sprs::{CsMat, TriMat};
 
 use crate::EomError;
-use crate::kinematics::BodyKinematics;
+use crate::kinematics::{Bodies, BodyKinematics};
 use crate::schedule::{BLOCK_BODIES, Block, ElementInfo, Schedule};
 use crate::trace::{EvalScalar, OwnedBuffers};
 
@@ -106,7 +106,7 @@ impl ReactionTerm {
 pub struct System {
     model: Model,
     n: usize,
-    bodies: Vec<BodyKinematics>,
+    bodies: Bodies,
     /// Every non-constant kinematic coefficient of the bodies of each block
     /// of the schedule: one tape per block, with its range of the buffer.
     tapes: Vec<(Tape, std::ops::Range<usize>)>,
@@ -116,8 +116,6 @@ pub struct System {
     functions: Functions,
     /// Offsets of each element's reported quantities in `Workspace::outputs`.
     out_offsets: Vec<usize>,
-    /// Offsets of each body's Jacobian columns in `Workspace::jac`.
-    jac_offsets: Vec<usize>,
     reactions: Vec<ReactionTerm>,
     /// The index lists of every reaction term, one segment each.
     reaction_index: Vec<usize>,
@@ -127,9 +125,12 @@ pub struct System {
     /// row exactly once): a sparse evaluation copies their constant part
     /// there instead of copying all of M first.
     m_init: Vec<Vec<std::ops::Range<usize>>>,
-    /// Sparsity pattern of M (CSR, values unused) and per-body slots.
+    /// Sparsity pattern of M (CSR, values unused).
     pattern: CsMat<f64>,
-    body_slots: Vec<Vec<usize>>,
+    /// The CSR slots of each body's block of M, m_b x m_b row-major, one
+    /// segment each (`body_slot_at[b]..body_slot_at[b + 1]`).
+    body_slots: Vec<usize>,
+    body_slot_at: Vec<usize>,
     /// Per body: whether its Jacobian depends on the state; the others'
     /// J^T M_b J is summed once into `m_const_csr` (and, for small models, `m_const`).
     varying: Vec<bool>,
@@ -151,7 +152,7 @@ pub struct Workspace {
     vars: Vec<f64>,
     /// The kinematics tape's buffer (constants written once).
     tape_buf: Vec<f64>,
-    /// q' (n).
+    /// q' of the last evaluation of a tree (n); the other models read q' in place.
     qd: Vec<f64>,
     /// Body displacements u_b, twists v_b, bias accelerations a0_b (nbody each).
     pub u: Vec<[f64; 6]>,
@@ -245,7 +246,6 @@ impl<S: Scalar> MatrixSink<S> for RowMajorSink<'_, S> {
 pub(crate) struct Buffers<'a, S> {
     pub(crate) vars: &'a mut [S],
     pub(crate) tape_buf: &'a mut [S],
-    pub(crate) qd: &'a mut [S],
     pub(crate) u: &'a mut [[S; 6]],
     pub(crate) v: &'a mut [[S; 6]],
     pub(crate) bias: &'a mut [[S; 6]],
@@ -267,7 +267,6 @@ impl Workspace {
         let b = Buffers {
             vars: &mut self.vars,
             tape_buf: &mut self.tape_buf,
-            qd: &mut self.qd,
             u: &mut self.u,
             v: &mut self.v,
             bias: &mut self.bias,
@@ -373,13 +372,7 @@ impl System {
             off += e.quantities().len();
         }
         out_offsets.push(off);
-        let mut jac_offsets = Vec::with_capacity(bodies.len() + 1);
-        let mut off = 0;
-        for b in &bodies {
-            jac_offsets.push(off);
-            off += b.coords.len();
-        }
-        jac_offsets.push(off);
+        let bodies = Bodies::new(&bodies);
 
         // Reaction elements, in the numbering of the schedule.
         let mut reactions = Vec::new();
@@ -392,15 +385,15 @@ impl System {
             bs.dedup();
             let mut rows: Vec<usize> = bs
                 .iter()
-                .flat_map(|&b| bodies[b].coords.iter().copied())
+                .flat_map(|&b| bodies.coords(b).iter().copied())
                 .collect();
             rows.sort_unstable();
             rows.dedup();
             let row_of = bs
                 .iter()
                 .map(|&b| {
-                    bodies[b]
-                        .coords
+                    bodies
+                        .coords(b)
                         .iter()
                         .map(|c| rows.partition_point(|r| r < c))
                         .collect()
@@ -432,16 +425,16 @@ impl System {
 
         // Sparsity pattern, built once.
         let mut tri = TriMat::new((n, n));
-        for b in &bodies {
-            for &i in &b.coords {
-                for &j in &b.coords {
+        for b in 0..bodies.len() {
+            for &i in bodies.coords(b) {
+                for &j in bodies.coords(b) {
                     tri.add_triplet(i, j, 0.0);
                 }
             }
         }
         for r in &reactions {
             for &i in &r.rows {
-                for &j in &bodies[r.reaction.support].coords {
+                for &j in bodies.coords(r.reaction.support) {
                     tri.add_triplet(i, j, 0.0);
                 }
             }
@@ -462,7 +455,7 @@ impl System {
             // The first block that writes each row (rows no one writes: block 0).
             let mut first = vec![usize::MAX; n];
             for (k, blk) in schedule.blocks.iter().enumerate() {
-                let rows = blk.bodies.clone().flat_map(|b| bodies[b].coords.iter());
+                let rows = blk.bodies.clone().flat_map(|b| bodies.coords(b).iter());
                 let rows = rows.chain(blk.reactions.iter().flat_map(|&r| reactions[r].rows.iter()));
                 for &i in rows {
                     first[i] = first[i].min(k);
@@ -485,18 +478,17 @@ impl System {
             csr_slot(&pattern, i, j)
                 .ok_or_else(|| EomError::Model("sparsity pattern is inconsistent".into()))
         };
-        let mut body_slots = Vec::with_capacity(bodies.len());
-        for b in &bodies {
-            let mut s = Vec::with_capacity(b.coords.len() * b.coords.len());
-            for &i in &b.coords {
-                for &j in &b.coords {
-                    s.push(slot(i, j)?);
+        let (mut body_slots, mut body_slot_at) = (Vec::new(), vec![0]);
+        for b in 0..bodies.len() {
+            for &i in bodies.coords(b) {
+                for &j in bodies.coords(b) {
+                    body_slots.push(slot(i, j)?);
                 }
             }
-            body_slots.push(s);
+            body_slot_at.push(body_slots.len());
         }
         for r in &mut reactions {
-            let cols = &bodies[r.reaction.support].coords;
+            let cols = bodies.coords(r.reaction.support);
             let mut s = Vec::with_capacity(r.rows.len() * cols.len());
             for &i in &r.rows {
                 for &j in cols {
@@ -505,13 +497,15 @@ impl System {
             }
             r.slots = s;
         }
-        let varying = bodies.iter().map(|b| !b.constant_jacobian()).collect();
+        let varying = (0..bodies.len())
+            .map(|b| !bodies.constant_jacobian(b))
+            .collect();
         let mut reaction_index = Vec::new();
         let (mut n_q_unit, mut n_g) = (0, 0);
         let reactions = reactions
             .iter()
             .map(|r| {
-                let cols = &bodies[r.reaction.support].coords;
+                let cols = bodies.coords(r.reaction.support);
                 ReactionTerm::pack(r, cols, &mut reaction_index, &mut n_q_unit, &mut n_g)
             })
             .collect();
@@ -530,13 +524,13 @@ impl System {
             elements,
             functions,
             out_offsets,
-            jac_offsets,
             reactions,
             reaction_index,
             schedule,
             m_init,
             pattern,
             body_slots,
+            body_slot_at,
             varying,
             m_const: None,
             m_const_csr: Vec::new(),
@@ -545,11 +539,11 @@ impl System {
         };
         // The constant part of M, from the constant Jacobians (no workspace:
         // a dense one would be n x n).
-        let jac = system.initial_jacobian::<f64>();
+        let jac = system.bodies.initial_jacobian::<f64>();
         let mut csr = vec![0.0; system.pattern.nnz()];
         let mut dense = (n <= DENSE_CONST_MAX).then(|| DMatrix::zeros(n, n));
         for b in 0..system.bodies.len() {
-            if system.bodies[b].constant_jacobian() {
+            if system.bodies.constant_jacobian(b) {
                 system.assemble_body(
                     b,
                     &jac,
@@ -584,7 +578,7 @@ impl System {
     /// Coordinates body `b`'s kinematics depend on: with the
     /// elements' bodies, the coupling structure for sparse Jacobians.
     pub fn body_coordinates(&self, b: usize) -> &[usize] {
-        &self.bodies[b].coords
+        self.bodies.coords(b)
     }
 
     /// Non-zeros of the sparsity pattern of M.
@@ -610,27 +604,16 @@ impl System {
         self.workspace_for(false)
     }
 
-    /// Jacobian columns of all bodies with their constant entries set.
-    fn initial_jacobian<S: Scalar>(&self) -> Vec<[S; 6]> {
-        let nb = self.bodies.len();
-        let mut jac = vec![[S::c(0.0); 6]; self.jac_offsets[nb]];
-        for (b, kin) in self.bodies.iter().enumerate() {
-            kin.init_jacobian(&mut jac[self.jac_offsets[b]..self.jac_offsets[b + 1]]);
-        }
-        jac
-    }
-
     /// The scalar-dependent buffers of an evaluation, sized for this system.
     pub(crate) fn owned_buffers<S: Scalar>(&self) -> OwnedBuffers<S> {
         let (n, nb, z) = (self.n, self.bodies.len(), S::c(0.0));
         OwnedBuffers {
             vars: vec![z; n + 1],
             tape_buf: self.tape_buffer(),
-            qd: vec![z; n],
             u: vec![[z; 6]; nb],
             v: vec![[z; 6]; nb],
             bias: vec![[z; 6]; nb],
-            jac: self.initial_jacobian(),
+            jac: self.bodies.initial_jacobian(),
             wrench: vec![[z; 6]; nb],
             unit: vec![[z; 6]; nb],
             q_unit: vec![z; self.reactions.last().map_or(0, |r| r.q_unit.end)],
@@ -692,7 +675,7 @@ impl System {
         Workspace {
             vars: b.vars,
             tape_buf: b.tape_buf,
-            qd: b.qd,
+            qd: vec![0.0; n],
             u: b.u,
             v: b.v,
             bias: b.bias,
@@ -801,7 +784,6 @@ impl System {
     ) -> Result<(), Untraceable> {
         ws.vars[..self.n].copy_from_slice(q);
         ws.vars[self.n] = t;
-        ws.qd.copy_from_slice(qd);
         let functions = &self.functions;
         let zero = S::c(0.0);
         for w in ws.wrench.iter_mut() {
@@ -832,7 +814,7 @@ impl System {
         for ((block, (tape, range)), m_init) in blocks {
             S::eval_tape(tape, ws.vars, functions, &mut ws.tape_buf[range.clone()]);
             sink.init(m_init);
-            self.evaluate_block(block, ws, t, sink)?;
+            self.evaluate_block(block, ws, t, qd, sink)?;
         }
         Ok(())
     }
@@ -844,18 +826,20 @@ impl System {
         block: &Block,
         ws: &mut Buffers<'_, S>,
         t: S,
+        qd: &[S],
         sink: &mut impl MatrixSink<S>,
     ) -> Result<(), Untraceable> {
         let functions = &self.functions;
         for b in block.bodies.clone() {
-            let (o0, o1) = (self.jac_offsets[b], self.jac_offsets[b + 1]);
-            self.bodies[b].eval(
+            self.bodies.eval(
+                b,
+                ws.vars,
                 ws.tape_buf,
-                ws.qd,
+                qd,
                 &mut ws.u[b],
                 &mut ws.v[b],
                 &mut ws.bias[b],
-                &mut ws.jac[o0..o1],
+                &mut ws.jac[self.bodies.cols(b)],
             );
         }
         let zero = S::c(0.0);
@@ -881,7 +865,7 @@ impl System {
             let w = &wr.w[s];
             let a0 = &ws.bias[s];
             ws.n0[r] = (0..3).map(|k| (w[k] - a0[k] * m_s) * nrm[k]).sum();
-            let (o0, _) = (self.jac_offsets[s], self.jac_offsets[s + 1]);
+            let o0 = self.bodies.cols(s).start;
             for (c, g) in ws.g[term.g.clone()].iter_mut().enumerate() {
                 let col = &ws.jac[o0 + c];
                 *g = (col[0] * nrm[0] + col[1] * nrm[1] + col[2] * nrm[2]) * (-m_s);
@@ -898,18 +882,17 @@ impl System {
             qu.fill(zero);
             let mut row_of = &index[term.row_of.clone()];
             for &b in bodies {
-                let (o0, o1) = (self.jac_offsets[b], self.jac_offsets[b + 1]);
-                let (mine, rest) = row_of.split_at(o1 - o0);
+                let cols = self.bodies.cols(b);
+                let (mine, rest) = row_of.split_at(cols.len());
                 row_of = rest;
                 let unit = &ws.unit[b];
-                for (col, &pos) in ws.jac[o0..o1].iter().zip(mine) {
+                for (col, &pos) in ws.jac[cols].iter().zip(mine) {
                     qu[pos] += (0..6).map(|k| col[k] * unit[k]).sum::<S>();
                 }
             }
         }
         // F.
         for &b in &block.finished {
-            let kb = &self.bodies[b];
             let (m, inertia) = &self.mass[b];
             let a0 = &ws.bias[b];
             let om = [ws.v[b][3], ws.v[b][4], ws.v[b][5]];
@@ -925,8 +908,8 @@ impl System {
                 w[4] - ia0[1] - gyro[1],
                 w[5] - ia0[2] - gyro[2],
             ];
-            let o0 = self.jac_offsets[b];
-            for (j, &c) in kb.coords.iter().enumerate() {
+            let o0 = self.bodies.cols(b).start;
+            for (j, &c) in self.bodies.coords(b).iter().enumerate() {
                 let col = &ws.jac[o0 + j];
                 ws.f[c] += (0..6).map(|k| col[k] * net[k]).sum::<S>();
             }
@@ -962,11 +945,11 @@ impl System {
 
     /// J_b^T M_b J_b of body b into the sink.
     fn assemble_body<S: Scalar>(&self, b: usize, jac: &[[S; 6]], sink: &mut impl MatrixSink<S>) {
-        let kb = &self.bodies[b];
         let (m, inertia) = &self.mass[b];
-        let o0 = self.jac_offsets[b];
-        let cols = &jac[o0..o0 + kb.coords.len()];
-        let mb = kb.coords.len();
+        let coords = self.bodies.coords(b);
+        let cols = &jac[self.bodies.cols(b)];
+        let slots = &self.body_slots[self.body_slot_at[b]..self.body_slot_at[b + 1]];
+        let mb = coords.len();
         for (l, cl) in cols.iter().enumerate() {
             // M_b J[:, l]
             let ir = mat3_vec(inertia, [cl[3], cl[4], cl[5]]);
@@ -974,12 +957,7 @@ impl System {
             for (j, cj) in cols.iter().enumerate() {
                 let v: S = (0..6).map(|k| cj[k] * mj[k]).sum();
                 if v.value() != Some(0.0) {
-                    sink.add(
-                        self.body_slots[b][j * mb + l],
-                        kb.coords[j],
-                        kb.coords[l],
-                        v,
-                    );
+                    sink.add(slots[j * mb + l], coords[j], coords[l], v);
                 }
             }
         }
@@ -1311,6 +1289,35 @@ fn mat3_vec<S: Scalar>(a: &[[f64; 3]; 3], v: [S; 3]) -> [S; 3] {
 #[cfg(test)]
 mod tests {
     use super::{System, lu_solve_small};
+
+    /// Wagons share the columns of their equal constant Jacobians (the
+    /// body and the two wheelsets): a train of 12 has the one wagon's
+    /// Jacobian array plus the varying columns of 11 more.
+    #[test]
+    fn equal_constant_jacobians_are_stored_once() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../models/freight-train.yaml"
+        );
+        let system = |n: f64| {
+            let (model, _) =
+                ferrovia_model::load_model(std::path::Path::new(path), &[("n_wagons".into(), n)])
+                    .unwrap_or_else(|r| panic!("{}", r.render()));
+            System::new(&model).expect("system")
+        };
+        let (one, twelve) = (system(1.0), system(12.0));
+        let varying: usize = (0..one.bodies.len())
+            .filter(|&b| one.varying[b])
+            .map(|b| one.bodies.cols(b).len())
+            .sum();
+        assert!(varying > 0);
+        let cols = |s: &System| s.owned_buffers::<f64>().jac.len();
+        assert_eq!(cols(&twelve), cols(&one) + 11 * varying);
+        let all: usize = (0..one.bodies.len())
+            .map(|b| one.bodies.coords(b).len())
+            .sum();
+        assert!(cols(&one) < all, "the two wheelsets share theirs");
+    }
 
     /// Any block size gives the pass-by-pass result (one block): a train of
     /// 12 wagons (60 bodies) with its couplers engaged in tension and

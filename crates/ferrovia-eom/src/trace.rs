@@ -187,7 +187,6 @@ impl System {
 pub(crate) struct OwnedBuffers<S> {
     pub(crate) vars: Vec<S>,
     pub(crate) tape_buf: Vec<S>,
-    pub(crate) qd: Vec<S>,
     pub(crate) u: Vec<[S; 6]>,
     pub(crate) v: Vec<[S; 6]>,
     pub(crate) bias: Vec<[S; 6]>,
@@ -206,7 +205,6 @@ impl<S: Scalar> OwnedBuffers<S> {
         Buffers {
             vars: &mut self.vars,
             tape_buf: &mut self.tape_buf,
-            qd: &mut self.qd,
             u: &mut self.u,
             v: &mut self.v,
             bias: &mut self.bias,
