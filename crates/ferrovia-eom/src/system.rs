@@ -48,20 +48,35 @@ struct ReactionBuild {
 /// contiguous segment of `System::reaction_index`, and its Q_e and g
 /// ranges of the flat workspace arrays, so that a rigid contact reads a
 /// few cache lines instead of a dozen heap blocks.
+/// Indices and bounds are u32: half the bytes to read per evaluation.
 #[derive(Debug, Clone)]
 struct ReactionTerm {
     element: usize,
     reaction: Reaction,
-    rows: Range<usize>,
-    bodies: Range<usize>,
+    rows: Seg,
+    bodies: Seg,
     /// Concatenated over `bodies`, one entry per coordinate of each.
-    row_of: Range<usize>,
-    cols: Range<usize>,
-    slots: Range<usize>,
+    row_of: Seg,
+    cols: Seg,
+    slots: Seg,
     /// Its unit generalized forces Q_e (one per row) in `Buffers::q_unit`.
-    q_unit: Range<usize>,
+    q_unit: Seg,
     /// Its g (one per support coordinate) in `Buffers::g`.
-    g: Range<usize>,
+    g: Seg,
+}
+
+/// A segment of a flat array, with u32 bounds.
+#[derive(Debug, Clone, Copy)]
+struct Seg(u32, u32);
+
+impl Seg {
+    fn new(r: Range<usize>) -> Seg {
+        Seg(r.start as u32, r.end as u32)
+    }
+    #[inline]
+    fn r(self) -> Range<usize> {
+        self.0 as usize..self.1 as usize
+    }
 }
 
 impl ReactionTerm {
@@ -70,14 +85,14 @@ impl ReactionTerm {
     fn pack(
         r: &ReactionBuild,
         cols: &[usize],
-        index: &mut Vec<usize>,
+        index: &mut Vec<u32>,
         q_unit: &mut usize,
         g: &mut usize,
     ) -> ReactionTerm {
         let mut push = |xs: &[usize]| {
             let start = index.len();
-            index.extend_from_slice(xs);
-            start..index.len()
+            index.extend(xs.iter().map(|&x| x as u32));
+            Seg::new(start..index.len())
         };
         let rows = push(&r.rows);
         let bodies = push(&r.bodies);
@@ -85,7 +100,7 @@ impl ReactionTerm {
         let cols = push(cols);
         let slots = push(&r.slots);
         let qu = *q_unit..*q_unit + r.rows.len();
-        let gr = *g..*g + cols.len();
+        let gr = *g..*g + cols.r().len();
         (*q_unit, *g) = (qu.end, gr.end);
         ReactionTerm {
             element: r.element,
@@ -95,8 +110,8 @@ impl ReactionTerm {
             row_of,
             cols,
             slots,
-            q_unit: qu,
-            g: gr,
+            q_unit: Seg::new(qu),
+            g: Seg::new(gr),
         }
     }
 }
@@ -118,13 +133,17 @@ pub struct System {
     out_offsets: Vec<usize>,
     reactions: Vec<ReactionTerm>,
     /// The index lists of every reaction term, one segment each.
-    reaction_index: Vec<usize>,
+    reaction_index: Vec<u32>,
     /// The order of an evaluation, block by block.
     schedule: Schedule,
     /// Per block, the CSR slots of the rows of M first written in it (every
-    /// row exactly once): a sparse evaluation copies their constant part
-    /// there instead of copying all of M first.
-    m_init: Vec<Vec<std::ops::Range<usize>>>,
+    /// row exactly once) and where their constant part starts in
+    /// `m_const_rows`: a sparse evaluation copies it there instead of
+    /// copying all of M first.
+    m_init: Vec<Vec<(std::ops::Range<usize>, usize)>>,
+    /// The constant rows of M, equal rows once (the rows of one wagon serve
+    /// a whole train, and stay in the cache).
+    m_const_rows: Vec<f64>,
     /// Sparsity pattern of M (CSR, values unused).
     pattern: CsMat<f64>,
     /// The CSR slots of each body's block of M, m_b x m_b row-major, one
@@ -196,9 +215,10 @@ pub struct Workspace {
 pub(crate) trait MatrixSink<S> {
     fn add(&mut self, slot: usize, i: usize, j: usize, v: S);
     /// Before a block adds to them: the CSR slot ranges that take their
-    /// constant part now (see `System::m_init`). Sinks that hold the
+    /// constant part now, each with where it starts in
+    /// `System::m_const_rows` (see `System::m_init`). Sinks that hold the
     /// constant part from the start ignore it.
-    fn init(&mut self, _slots: &[std::ops::Range<usize>]) {}
+    fn init(&mut self, _slots: &[(std::ops::Range<usize>, usize)]) {}
 }
 
 struct DenseSink<'a>(&'a mut DMatrix<f64>);
@@ -220,10 +240,10 @@ impl MatrixSink<f64> for SparseSink<'_> {
     fn add(&mut self, slot: usize, _i: usize, _j: usize, v: f64) {
         self.m[slot] += v;
     }
-    fn init(&mut self, slots: &[std::ops::Range<usize>]) {
+    fn init(&mut self, slots: &[(std::ops::Range<usize>, usize)]) {
         if let Some(c) = self.init {
-            for r in slots {
-                self.m[r.clone()].copy_from_slice(&c[r.clone()]);
+            for (r, src) in slots {
+                self.m[r.clone()].copy_from_slice(&c[*src..*src + r.len()]);
             }
         }
     }
@@ -281,6 +301,38 @@ impl Workspace {
         };
         (b, &mut self.m, self.m_sparse.data_mut())
     }
+}
+
+/// Per block, the slots of the rows of M it writes first (`first_block`
+/// per row) with where their constant values start in a pool that holds
+/// equal rows once; consecutive rows merge into one copy.
+#[allow(clippy::type_complexity)]
+fn pooled_rows(
+    pattern: &CsMat<f64>,
+    csr: &[f64],
+    first_block: &[usize],
+    blocks: usize,
+) -> (Vec<Vec<(std::ops::Range<usize>, usize)>>, Vec<f64>) {
+    let mut init: Vec<Vec<(std::ops::Range<usize>, usize)>> = vec![Vec::new(); blocks];
+    let mut pool = Vec::new();
+    let mut seen: std::collections::HashMap<Vec<u64>, usize> = Default::default();
+    let indptr = pattern.indptr();
+    for (i, &k) in first_block.iter().enumerate() {
+        let slots = indptr.outer_inds_sz(i);
+        let row = &csr[slots.clone()];
+        let key = row.iter().map(|x| x.to_bits()).collect();
+        let src = *seen.entry(key).or_insert_with(|| {
+            pool.extend_from_slice(row);
+            pool.len() - row.len()
+        });
+        match init[k].last_mut() {
+            Some((dst, at)) if dst.end == slots.start && *at + dst.len() == src => {
+                dst.end = slots.end
+            }
+            _ => init[k].push((slots, src)),
+        }
+    }
+    (init, pool)
 }
 
 fn csr_slot(p: &CsMat<f64>, i: usize, j: usize) -> Option<usize> {
@@ -451,8 +503,8 @@ impl System {
             }
         }
         let pattern: CsMat<f64> = tri.to_csr();
-        let m_init = {
-            // The first block that writes each row (rows no one writes: block 0).
+        // The first block that writes each row (rows no one writes: block 0).
+        let first_block = {
             let mut first = vec![usize::MAX; n];
             for (k, blk) in schedule.blocks.iter().enumerate() {
                 let rows = blk.bodies.clone().flat_map(|b| bodies.coords(b).iter());
@@ -461,18 +513,10 @@ impl System {
                     first[i] = first[i].min(k);
                 }
             }
-            let mut init: Vec<Vec<std::ops::Range<usize>>> =
-                vec![Vec::new(); schedule.blocks.len()];
-            let indptr = pattern.indptr();
-            for (i, &k) in first.iter().enumerate() {
-                let slots = indptr.outer_inds_sz(i);
-                let ranges = &mut init[if k == usize::MAX { 0 } else { k }];
-                match ranges.last_mut() {
-                    Some(last) if last.end == slots.start => last.end = slots.end,
-                    _ => ranges.push(slots),
-                }
-            }
-            init
+            first
+                .iter()
+                .map(|&k| if k == usize::MAX { 0 } else { k })
+                .collect::<Vec<_>>()
         };
         let slot = |i, j| {
             csr_slot(&pattern, i, j)
@@ -527,7 +571,8 @@ impl System {
             reactions,
             reaction_index,
             schedule,
-            m_init,
+            m_init: Vec::new(),
+            m_const_rows: Vec::new(),
             pattern,
             body_slots,
             body_slot_at,
@@ -557,6 +602,12 @@ impl System {
                 }
             }
         }
+        (system.m_init, system.m_const_rows) = pooled_rows(
+            &system.pattern,
+            &csr,
+            &first_block,
+            system.schedule.blocks.len(),
+        );
         system.m_const = dense;
         system.m_const_csr = csr;
         Ok(system)
@@ -616,9 +667,9 @@ impl System {
             jac: self.bodies.initial_jacobian(),
             wrench: vec![[z; 6]; nb],
             unit: vec![[z; 6]; nb],
-            q_unit: vec![z; self.reactions.last().map_or(0, |r| r.q_unit.end)],
+            q_unit: vec![z; self.reactions.last().map_or(0, |r| r.q_unit.r().end)],
             n0: vec![z; self.reactions.len()],
-            g: vec![z; self.reactions.last().map_or(0, |r| r.g.end)],
+            g: vec![z; self.reactions.last().map_or(0, |r| r.g.r().end)],
             outputs: vec![z; self.out_offsets[self.elements.len()]],
             f: vec![z; n],
         }
@@ -765,7 +816,7 @@ impl System {
         }
         ws.t = t;
         let (mut b, _, m) = ws.buffers();
-        let init = Some(self.m_const_csr.as_slice());
+        let init = Some(self.m_const_rows.as_slice());
         self.evaluate_into(&mut b, t, q, qd, &mut SparseSink { m, init })
             .map_err(|e| EomError::Model(e.to_string()))
     }
@@ -866,28 +917,29 @@ impl System {
             let a0 = &ws.bias[s];
             ws.n0[r] = (0..3).map(|k| (w[k] - a0[k] * m_s) * nrm[k]).sum();
             let o0 = self.bodies.cols(s).start;
-            for (c, g) in ws.g[term.g.clone()].iter_mut().enumerate() {
+            for (c, g) in ws.g[term.g.r()].iter_mut().enumerate() {
                 let col = &ws.jac[o0 + c];
                 *g = (col[0] * nrm[0] + col[1] * nrm[1] + col[2] * nrm[2]) * (-m_s);
             }
-            let bodies = &index[term.bodies.clone()];
+            let bodies = &index[term.bodies.r()];
             for &b in bodies {
-                ws.unit[b] = [zero; 6];
+                ws.unit[b as usize] = [zero; 6];
             }
             let e = self.elements[term.element].as_ref();
             let out =
                 &mut ws.outputs[self.out_offsets[term.element]..self.out_offsets[term.element + 1]];
             S::apply(e, &cx, &mut Wrenches { w: ws.unit }, out)?;
-            let qu = &mut ws.q_unit[term.q_unit.clone()];
+            let qu = &mut ws.q_unit[term.q_unit.r()];
             qu.fill(zero);
-            let mut row_of = &index[term.row_of.clone()];
+            let mut row_of = &index[term.row_of.r()];
             for &b in bodies {
+                let b = b as usize;
                 let cols = self.bodies.cols(b);
                 let (mine, rest) = row_of.split_at(cols.len());
                 row_of = rest;
                 let unit = &ws.unit[b];
                 for (col, &pos) in ws.jac[cols].iter().zip(mine) {
-                    qu[pos] += (0..6).map(|k| col[k] * unit[k]).sum::<S>();
+                    qu[pos as usize] += (0..6).map(|k| col[k] * unit[k]).sum::<S>();
                 }
             }
         }
@@ -916,9 +968,9 @@ impl System {
         }
         for &r in &block.reactions {
             let term = &self.reactions[r];
-            let qu = &ws.q_unit[term.q_unit.clone()];
-            for (&c, &u) in index[term.rows.clone()].iter().zip(qu) {
-                ws.f[c] += u * ws.n0[r];
+            let qu = &ws.q_unit[term.q_unit.r()];
+            for (&c, &u) in index[term.rows.r()].iter().zip(qu) {
+                ws.f[c as usize] += u * ws.n0[r];
             }
         }
         // M += J^T M_b J of the varying bodies - Q_e g^T.
@@ -929,13 +981,14 @@ impl System {
         }
         for &r in &block.reactions {
             let term = &self.reactions[r];
-            let (cols, slots) = (&index[term.cols.clone()], &index[term.slots.clone()]);
-            let (qu, g) = (&ws.q_unit[term.q_unit.clone()], &ws.g[term.g.clone()]);
-            for (ri, &i) in index[term.rows.clone()].iter().enumerate() {
+            let (cols, slots) = (&index[term.cols.r()], &index[term.slots.r()]);
+            let (qu, g) = (&ws.q_unit[term.q_unit.r()], &ws.g[term.g.r()]);
+            for (ri, &i) in index[term.rows.r()].iter().enumerate() {
                 for (ci, &j) in cols.iter().enumerate() {
                     let v = -(qu[ri] * g[ci]);
                     if v.value() != Some(0.0) {
-                        sink.add(slots[ri * cols.len() + ci], i, j, v);
+                        let slot = slots[ri * cols.len() + ci] as usize;
+                        sink.add(slot, i as usize, j as usize, v);
                     }
                 }
             }
@@ -1062,9 +1115,14 @@ impl System {
         outputs: &mut [S],
     ) -> Result<(), Untraceable> {
         for (r, term) in self.reactions.iter().enumerate() {
-            let cols = &self.reaction_index[term.cols.clone()];
-            let g = &g[term.g.clone()];
-            let n = n0[r] + cols.iter().zip(g).map(|(&c, g)| *g * qdd[c]).sum::<S>();
+            let cols = &self.reaction_index[term.cols.r()];
+            let g = &g[term.g.r()];
+            let n = n0[r]
+                + cols
+                    .iter()
+                    .zip(g)
+                    .map(|(&c, g)| *g * qdd[c as usize])
+                    .sum::<S>();
             let out =
                 &mut outputs[self.out_offsets[term.element]..self.out_offsets[term.element + 1]];
             S::finish(self.elements[term.element].as_ref(), n, out)?;
@@ -1292,9 +1350,11 @@ mod tests {
 
     /// Wagons share the columns of their equal constant Jacobians (the
     /// body and the two wheelsets): a train of 12 has the one wagon's
-    /// Jacobian array plus the varying columns of 11 more.
+    /// Jacobian array plus the varying columns of 11 more. (That the
+    /// shared values are right: `tests/train_sparse.rs`, a train against
+    /// its wagons one by one.)
     #[test]
-    fn equal_constant_jacobians_are_stored_once() {
+    fn equal_constant_jacobians_and_rows_of_m_are_stored_once() {
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/../../models/freight-train.yaml"
@@ -1317,6 +1377,10 @@ mod tests {
             .map(|b| one.bodies.coords(b).len())
             .sum();
         assert!(cols(&one) < all, "the two wheelsets share theirs");
+        // And the constant rows of M, copied into every evaluation from a
+        // pool that holds equal rows once: the wagon's serve the train.
+        assert_eq!(one.m_const_rows.len(), one.m_const_csr.len());
+        assert_eq!(twelve.m_const_rows.len(), one.m_const_rows.len());
     }
 
     /// Any block size gives the pass-by-pass result (one block): a train of
