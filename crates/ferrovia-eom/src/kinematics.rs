@@ -86,6 +86,9 @@ struct Term {
     l: u8,
 }
 
+/// A [`Term`]'s coefficient bits, slot, kind and indices.
+type TermBits = (u64, u32, [u8; 4]);
+
 impl Term {
     fn new(kind: Kind, k: usize, j: usize, l: usize, coef: Coef) -> Term {
         let (c, slot) = match coef {
@@ -101,6 +104,12 @@ impl Term {
             l: l as u8,
         }
     }
+    /// Everything the term holds, as a key for equal terms.
+    fn bits(&self) -> TermBits {
+        let kind = self.kind as u8;
+        (self.c.to_bits(), self.slot, [kind, self.k, self.j, self.l])
+    }
+
     #[inline]
     fn val<S: Scalar>(&self, buf: &[S]) -> S {
         if self.slot == u32::MAX {
@@ -255,8 +264,9 @@ impl BodyKinematics {
 /// memory once per evaluation in a model larger than the cache.
 ///
 /// Bodies whose Jacobian is constant and equal (the same wagon, again and
-/// again along a train) share its columns in the Jacobian array: in a model
-/// larger than the cache those columns stay in it.
+/// again along a train) share its columns in the Jacobian array, and equal
+/// term lists are stored once: in a model larger than the cache those stay
+/// in it.
 #[derive(Debug, Clone)]
 pub(crate) struct Bodies {
     /// Every body's coordinates, one segment each.
@@ -275,6 +285,9 @@ struct Span {
     coords: (u32, u32),
     jac: (u32, u32),
     terms: (u32, u32),
+    /// Whether the body has a bias acceleration (a map with second
+    /// derivatives): the others' is zero, never written nor read.
+    bias: bool,
 }
 
 impl Bodies {
@@ -284,11 +297,19 @@ impl Bodies {
         let mut spans = Vec::with_capacity(bodies.len());
         // Constant Jacobians met so far (their entries' bits) -> first column.
         let mut shared: std::collections::HashMap<Vec<u64>, u32> = Default::default();
+        // Term lists met so far -> their segment: equal lists (a linear map
+        // has no tape slots, the same wagon's are equal) are stored once.
+        let mut lists: std::collections::HashMap<Vec<TermBits>, (u32, u32)> = Default::default();
         let mut jac_len = 0u32;
         for b in bodies {
-            let (c0, t0) = (coords.len() as u32, terms.len() as u32);
+            let c0 = coords.len() as u32;
             coords.extend_from_slice(&b.coords);
-            terms.extend_from_slice(&b.terms);
+            let key = b.terms.iter().map(Term::bits).collect();
+            let term_seg = *lists.entry(key).or_insert_with(|| {
+                let t0 = terms.len() as u32;
+                terms.extend_from_slice(&b.terms);
+                (t0, terms.len() as u32)
+            });
             let m = b.coords.len() as u32;
             let constant = b
                 .terms
@@ -311,7 +332,11 @@ impl Bodies {
             spans.push(Span {
                 coords: (c0, coords.len() as u32),
                 jac: (j0, j0 + m),
-                terms: (t0, terms.len() as u32),
+                terms: term_seg,
+                bias: b
+                    .terms
+                    .iter()
+                    .any(|t| matches!(t.kind, Kind::Dqq | Kind::Dqt | Kind::Dtt)),
             });
         }
         Bodies {
@@ -341,6 +366,12 @@ impl Bodies {
         j0 as usize..j1 as usize
     }
 
+    /// Whether body b's bias acceleration may be non-zero (see [`Bodies::eval`]).
+    #[inline]
+    pub(crate) fn has_bias(&self, b: usize) -> bool {
+        self.spans[b].bias
+    }
+
     fn terms(&self, b: usize) -> &[Term] {
         let (t0, t1) = self.spans[b].terms;
         &self.terms[t0 as usize..t1 as usize]
@@ -367,7 +398,8 @@ impl Bodies {
         jac
     }
 
-    /// Evaluates body b's u, twist v, bias a0 = d2u/dt2 at q'' = 0, and
+    /// Evaluates body b's u, twist v, bias a0 = d2u/dt2 at q'' = 0 (left
+    /// alone, zero, without [`Bodies::has_bias`]), and
     /// its non-constant Jacobian entries jac[j][k] = du_k/dq_coords[j]
     /// (`jac` is the body's columns; the constant entries are in place
     /// since [`Bodies::initial_jacobian`]), from [q, t] and the evaluated
@@ -388,7 +420,9 @@ impl Bodies {
         let zero = S::c(0.0);
         *u = [zero; 6];
         *v = [zero; 6];
-        *bias = [zero; 6];
+        if self.has_bias(b) {
+            *bias = [zero; 6];
+        }
         let coords = self.coords(b);
         for t in self.terms(b) {
             let k = t.k as usize;

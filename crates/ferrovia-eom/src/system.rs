@@ -130,7 +130,7 @@ pub struct System {
     elements: Vec<Box<dyn ForceElement>>,
     functions: Functions,
     /// Offsets of each element's reported quantities in `Workspace::outputs`.
-    out_offsets: Vec<usize>,
+    out_offsets: Vec<u32>,
     reactions: Vec<ReactionTerm>,
     /// The index lists of every reaction term, one segment each.
     reaction_index: Vec<u32>,
@@ -181,7 +181,8 @@ pub struct Workspace {
     jac: Vec<[f64; 6]>,
     /// Element wrenches per body (nbody).
     wrench: Vec<[f64; 6]>,
-    /// Unit wrenches of reaction elements (nbody).
+    /// Unit wrenches of one reaction element, a window of bodies from its
+    /// first (see [`System::unit_window`]).
     unit: Vec<[f64; 6]>,
     /// Unit generalized forces of each reaction element (its rows).
     q_unit: Vec<f64>,
@@ -420,10 +421,10 @@ impl System {
         let mut out_offsets = Vec::with_capacity(elements.len() + 1);
         let mut off = 0;
         for e in &elements {
-            out_offsets.push(off);
+            out_offsets.push(off as u32);
             off += e.quantities().len();
         }
-        out_offsets.push(off);
+        out_offsets.push(off as u32);
         let bodies = Bodies::new(&bodies);
 
         // Reaction elements, in the numbering of the schedule.
@@ -666,13 +667,31 @@ impl System {
             bias: vec![[z; 6]; nb],
             jac: self.bodies.initial_jacobian(),
             wrench: vec![[z; 6]; nb],
-            unit: vec![[z; 6]; nb],
+            unit: vec![[z; 6]; self.unit_window()],
             q_unit: vec![z; self.reactions.last().map_or(0, |r| r.q_unit.r().end)],
             n0: vec![z; self.reactions.len()],
             g: vec![z; self.reactions.last().map_or(0, |r| r.g.r().end)],
-            outputs: vec![z; self.out_offsets[self.elements.len()]],
+            outputs: vec![z; self.out_offsets[self.elements.len()] as usize],
             f: vec![z; n],
         }
+    }
+
+    /// Element i's reported quantities in `Workspace::outputs`.
+    #[inline]
+    fn out(&self, i: usize) -> Range<usize> {
+        self.out_offsets[i] as usize..self.out_offsets[i + 1] as usize
+    }
+
+    /// The most bodies from the first to the last one of a reaction element
+    /// (the unit wrenches it writes).
+    fn unit_window(&self) -> usize {
+        let span = |r: &ReactionTerm| {
+            let b = &self.reaction_index[r.bodies.r()];
+            b.first()
+                .zip(b.last())
+                .map_or(0, |(f, l)| (l - f) as usize + 1)
+        };
+        self.reactions.iter().map(span).max().unwrap_or(0)
     }
 
     /// The buffer of all block tapes, constants in place.
@@ -842,7 +861,7 @@ impl System {
         }
         ws.f.fill(zero);
         for &i in &self.schedule.global {
-            let out = &mut ws.outputs[self.out_offsets[i]..self.out_offsets[i + 1]];
+            let out = &mut ws.outputs[self.out(i)];
             let cx = Context {
                 t,
                 kin: Kinematics { u: ws.u, v: ws.v },
@@ -852,7 +871,7 @@ impl System {
             S::apply(
                 self.elements[i].as_ref(),
                 &cx,
-                &mut Wrenches { w: ws.wrench },
+                &mut Wrenches::new(ws.wrench),
                 out,
             )?;
         }
@@ -901,9 +920,9 @@ impl System {
             functions,
             signals: ws.tape_buf,
         };
-        let mut wr = Wrenches { w: ws.wrench };
+        let mut wr = Wrenches::new(ws.wrench);
         for &i in &block.elements {
-            let out = &mut ws.outputs[self.out_offsets[i]..self.out_offsets[i + 1]];
+            let out = &mut ws.outputs[self.out(i)];
             S::apply(self.elements[i].as_ref(), &cx, &mut wr, out)?;
         }
         // Reaction elements: N0 from the support's Newton equation, unit forces.
@@ -914,7 +933,10 @@ impl System {
             let nrm = term.reaction.normal;
             let (m_s, _) = self.mass[s];
             let w = &wr.w[s];
-            let a0 = &ws.bias[s];
+            let a0 = match self.bodies.has_bias(s) {
+                true => ws.bias[s],
+                false => [zero; 6],
+            };
             ws.n0[r] = (0..3).map(|k| (w[k] - a0[k] * m_s) * nrm[k]).sum();
             let o0 = self.bodies.cols(s).start;
             for (c, g) in ws.g[term.g.r()].iter_mut().enumerate() {
@@ -922,13 +944,14 @@ impl System {
                 *g = (col[0] * nrm[0] + col[1] * nrm[1] + col[2] * nrm[2]) * (-m_s);
             }
             let bodies = &index[term.bodies.r()];
+            // Ascending: the window of unit wrenches starts at the first.
+            let first = bodies.first().map_or(0, |&b| b as usize);
             for &b in bodies {
-                ws.unit[b as usize] = [zero; 6];
+                ws.unit[b as usize - first] = [zero; 6];
             }
             let e = self.elements[term.element].as_ref();
-            let out =
-                &mut ws.outputs[self.out_offsets[term.element]..self.out_offsets[term.element + 1]];
-            S::apply(e, &cx, &mut Wrenches { w: ws.unit }, out)?;
+            let out = &mut ws.outputs[self.out(term.element)];
+            S::apply(e, &cx, &mut Wrenches::window(ws.unit, first), out)?;
             let qu = &mut ws.q_unit[term.q_unit.r()];
             qu.fill(zero);
             let mut row_of = &index[term.row_of.r()];
@@ -937,7 +960,7 @@ impl System {
                 let cols = self.bodies.cols(b);
                 let (mine, rest) = row_of.split_at(cols.len());
                 row_of = rest;
-                let unit = &ws.unit[b];
+                let unit = &ws.unit[b - first];
                 for (col, &pos) in ws.jac[cols].iter().zip(mine) {
                     qu[pos as usize] += (0..6).map(|k| col[k] * unit[k]).sum::<S>();
                 }
@@ -946,7 +969,10 @@ impl System {
         // F.
         for &b in &block.finished {
             let (m, inertia) = &self.mass[b];
-            let a0 = &ws.bias[b];
+            let a0 = match self.bodies.has_bias(b) {
+                true => ws.bias[b],
+                false => [zero; 6],
+            };
             let om = [ws.v[b][3], ws.v[b][4], ws.v[b][5]];
             let iom = mat3_vec(inertia, om);
             let ia0 = mat3_vec(inertia, [a0[3], a0[4], a0[5]]);
@@ -1123,8 +1149,7 @@ impl System {
                     .zip(g)
                     .map(|(&c, g)| *g * qdd[c as usize])
                     .sum::<S>();
-            let out =
-                &mut outputs[self.out_offsets[term.element]..self.out_offsets[term.element + 1]];
+            let out = &mut outputs[self.out(term.element)];
             S::finish(self.elements[term.element].as_ref(), n, out)?;
         }
         Ok(())
@@ -1149,7 +1174,7 @@ impl System {
         ws: &'a Workspace,
     ) -> impl Iterator<Item = (&'a str, Vec<(&'static str, f64)>)> + 'a {
         self.elements.iter().enumerate().map(move |(i, e)| {
-            let vals = &ws.outputs[self.out_offsets[i]..self.out_offsets[i + 1]];
+            let vals = &ws.outputs[self.out(i)];
             (
                 e.name(),
                 e.quantities()
@@ -1168,7 +1193,7 @@ impl System {
             .quantities()
             .iter()
             .position(|q| *q == quantity)?;
-        Some(ws.outputs[self.out_offsets[i] + k])
+        Some(ws.outputs[self.out(i).start + k])
     }
 
     /// The tree path of [`System::evaluate`]: M by CRBA, F = -(C q' + g) + joint dynamics.
@@ -1242,9 +1267,9 @@ impl System {
                 *x = [0.0; 6];
             }
             let mut o = vec![0.0; e.quantities().len()];
-            e.apply(&cx, &mut Wrenches { w: &mut w }, &mut o);
+            e.apply(&cx, &mut Wrenches::new(&mut w), &mut o);
             let scale = if e.reaction().is_some() {
-                ws.outputs[self.out_offsets[i]]
+                ws.outputs[self.out(i).start]
             } else {
                 1.0
             };
