@@ -110,35 +110,15 @@ impl<S: Scalar> Kinematics<'_, S> {
 /// Per-body wrench accumulator: (force, moment about the centre of gravity).
 pub struct Wrenches<'a, S = f64> {
     pub w: &'a mut [[S; 6]],
-    /// The body whose wrench is `w[0]`: 0 when `w` holds every body, or
-    /// the first of a window of bodies that holds the element's own (a
-    /// small buffer that stays in the cache of a large model).
-    pub first: usize,
 }
 
-impl<'a, S: Scalar> Wrenches<'a, S> {
-    /// Every body's wrench: `w[b]` is body b's.
-    pub fn new(w: &'a mut [[S; 6]]) -> Self {
-        Wrenches { w, first: 0 }
-    }
-
-    /// The wrenches of bodies `first..first + w.len()`.
-    pub fn window(w: &'a mut [[S; 6]], first: usize) -> Self {
-        Wrenches { w, first }
-    }
-
-    /// Body b's wrench.
-    #[inline]
-    pub fn of(&mut self, b: usize) -> &mut [S; 6] {
-        &mut self.w[b - self.first]
-    }
-
+impl<S: Scalar> Wrenches<'_, S> {
     /// Applies force `f` at point `p` (nothing happens on the ground).
     #[inline]
     pub fn force_at(&mut self, p: &Point, f: [S; 3]) {
         if let Some(b) = p.body {
             let m = cross(konst(p.offset), f);
-            let w = self.of(b);
+            let w = &mut self.w[b];
             w[0] += f[0];
             w[1] += f[1];
             w[2] += f[2];
@@ -152,7 +132,7 @@ impl<'a, S: Scalar> Wrenches<'a, S> {
     #[inline]
     pub fn torque(&mut self, b: Option<usize>, m: [S; 3]) {
         if let Some(b) = b {
-            let w = self.of(b);
+            let w = &mut self.w[b];
             w[3] += m[0];
             w[4] += m[1];
             w[5] += m[2];

@@ -181,8 +181,7 @@ pub struct Workspace {
     jac: Vec<[f64; 6]>,
     /// Element wrenches per body (nbody).
     wrench: Vec<[f64; 6]>,
-    /// Unit wrenches of one reaction element, a window of bodies from its
-    /// first (see [`System::unit_window`]).
+    /// Unit wrenches of reaction elements (nbody).
     unit: Vec<[f64; 6]>,
     /// Unit generalized forces of each reaction element (its rows).
     q_unit: Vec<f64>,
@@ -667,7 +666,7 @@ impl System {
             bias: vec![[z; 6]; nb],
             jac: self.bodies.initial_jacobian(),
             wrench: vec![[z; 6]; nb],
-            unit: vec![[z; 6]; self.unit_window()],
+            unit: vec![[z; 6]; nb],
             q_unit: vec![z; self.reactions.last().map_or(0, |r| r.q_unit.r().end)],
             n0: vec![z; self.reactions.len()],
             g: vec![z; self.reactions.last().map_or(0, |r| r.g.r().end)],
@@ -680,18 +679,6 @@ impl System {
     #[inline]
     fn out(&self, i: usize) -> Range<usize> {
         self.out_offsets[i] as usize..self.out_offsets[i + 1] as usize
-    }
-
-    /// The most bodies from the first to the last one of a reaction element
-    /// (the unit wrenches it writes).
-    fn unit_window(&self) -> usize {
-        let span = |r: &ReactionTerm| {
-            let b = &self.reaction_index[r.bodies.r()];
-            b.first()
-                .zip(b.last())
-                .map_or(0, |(f, l)| (l - f) as usize + 1)
-        };
-        self.reactions.iter().map(span).max().unwrap_or(0)
     }
 
     /// The buffer of all block tapes, constants in place.
@@ -871,7 +858,7 @@ impl System {
             S::apply(
                 self.elements[i].as_ref(),
                 &cx,
-                &mut Wrenches::new(ws.wrench),
+                &mut Wrenches { w: ws.wrench },
                 out,
             )?;
         }
@@ -920,7 +907,7 @@ impl System {
             functions,
             signals: ws.tape_buf,
         };
-        let mut wr = Wrenches::new(ws.wrench);
+        let mut wr = Wrenches { w: ws.wrench };
         for &i in &block.elements {
             let out = &mut ws.outputs[self.out(i)];
             S::apply(self.elements[i].as_ref(), &cx, &mut wr, out)?;
@@ -944,14 +931,12 @@ impl System {
                 *g = (col[0] * nrm[0] + col[1] * nrm[1] + col[2] * nrm[2]) * (-m_s);
             }
             let bodies = &index[term.bodies.r()];
-            // Ascending: the window of unit wrenches starts at the first.
-            let first = bodies.first().map_or(0, |&b| b as usize);
             for &b in bodies {
-                ws.unit[b as usize - first] = [zero; 6];
+                ws.unit[b as usize] = [zero; 6];
             }
             let e = self.elements[term.element].as_ref();
             let out = &mut ws.outputs[self.out(term.element)];
-            S::apply(e, &cx, &mut Wrenches::window(ws.unit, first), out)?;
+            S::apply(e, &cx, &mut Wrenches { w: ws.unit }, out)?;
             let qu = &mut ws.q_unit[term.q_unit.r()];
             qu.fill(zero);
             let mut row_of = &index[term.row_of.r()];
@@ -960,7 +945,7 @@ impl System {
                 let cols = self.bodies.cols(b);
                 let (mine, rest) = row_of.split_at(cols.len());
                 row_of = rest;
-                let unit = &ws.unit[b - first];
+                let unit = &ws.unit[b];
                 for (col, &pos) in ws.jac[cols].iter().zip(mine) {
                     qu[pos as usize] += (0..6).map(|k| col[k] * unit[k]).sum::<S>();
                 }
@@ -1267,7 +1252,7 @@ impl System {
                 *x = [0.0; 6];
             }
             let mut o = vec![0.0; e.quantities().len()];
-            e.apply(&cx, &mut Wrenches::new(&mut w), &mut o);
+            e.apply(&cx, &mut Wrenches { w: &mut w }, &mut o);
             let scale = if e.reaction().is_some() {
                 ws.outputs[self.out(i).start]
             } else {

@@ -26,7 +26,7 @@ impl Gravity {
     fn apply_s<S: Scalar>(&self, _cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
         let mut total = S::c(0.0);
         for (b, &m) in self.masses.iter().enumerate() {
-            let f = w.of(b);
+            let f = &mut w.w[b];
             f[0] += S::c(m * self.g[0]);
             f[1] += S::c(m * self.g[1]);
             f[2] += S::c(m * self.g[2]);

@@ -39,7 +39,7 @@ impl Stage {
             functions: &self.functions,
             signals: &[],
         };
-        e.apply(&cx, &mut Wrenches::new(&mut self.w), &mut out);
+        e.apply(&cx, &mut Wrenches { w: &mut self.w }, &mut out);
         out
     }
 }
@@ -128,7 +128,7 @@ pub fn trace_element(e: &dyn ForceElement, n: usize, functions: &Functions) -> T
             functions,
             signals: &[],
         };
-        e.trace(&cx, &mut Wrenches::new(&mut w), &mut out)
+        e.trace(&cx, &mut Wrenches { w: &mut w }, &mut out)
             .expect("the element traces");
         e.trace_finish(Sym::var(nr), &mut out)
             .expect("the element's finish traces");
