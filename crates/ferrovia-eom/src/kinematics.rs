@@ -311,11 +311,7 @@ impl Bodies {
                 (t0, terms.len() as u32)
             });
             let m = b.coords.len() as u32;
-            let constant = b
-                .terms
-                .iter()
-                .all(|t| t.kind != Kind::Dq || t.slot == u32::MAX);
-            let j0 = if constant {
+            let j0 = if constant_jacobian(&b.terms) {
                 let key = constant_columns(&b.terms, b.coords.len())
                     .iter()
                     .flatten()
@@ -379,9 +375,7 @@ impl Bodies {
 
     /// Whether every Jacobian entry of body b is a constant (then J^T M_b J is too).
     pub(crate) fn constant_jacobian(&self, b: usize) -> bool {
-        self.terms(b)
-            .iter()
-            .all(|t| t.kind != Kind::Dq || t.slot == u32::MAX)
+        constant_jacobian(self.terms(b))
     }
 
     /// The Jacobian array with its constant entries (zeros elsewhere),
@@ -452,6 +446,13 @@ impl Bodies {
             }
         }
     }
+}
+
+/// Whether no Jacobian entry of a body's terms comes from the tape.
+fn constant_jacobian(terms: &[Term]) -> bool {
+    terms
+        .iter()
+        .all(|t| t.kind != Kind::Dq || t.slot == u32::MAX)
 }
 
 /// The constant entries of a body's Jacobian columns (zeros elsewhere).
