@@ -200,7 +200,9 @@ impl BodyKinematics {
                 && d_q.iter().all(|(_, c)| matches!(c, Coef::Const(_)))
                 && d_qq.is_empty();
             let at_zero = affine
-                .then(|| u.eval(&vec![0.0; n + 1], &|_, _, _| f64::NAN))
+                // Every slot read as the one zero (not an n + 1 vector per
+                // component: that made building a large model quadratic).
+                .then(|| u.with_slots(|_| 0).eval(&[0.0], &|_, _, _| f64::NAN))
                 .filter(|u0| u0.is_finite());
             comps.push(Component {
                 value: match at_zero {
