@@ -7,6 +7,9 @@
 //! - `wagon_case_a_compiled/generated_evaluate`: the generated `evaluate`.
 //! - `wagon_case_a_compiled/generated_accelerations`: the same plus the
 //!   closed form's 7x7 LU (`solve7`), so both sides solve alike.
+//! - `wagon_case_a_compiled/jit_evaluate`: the same trace compiled at run
+//!   time (`ferrovia_codegen::jit`, from the model loaded from YAML, no
+//!   Rust build step); M column-major.
 //! - `wagon_case_a_compiled/closed_form_evaluate`, `.../closed_form_accelerations`:
 //!   the closed form, as in case a.
 //!
@@ -29,6 +32,8 @@ mod closed_form;
 mod generated;
 
 use closed_form::{Wagon, solve7};
+use ferrovia_codegen::CodegenInput;
+use ferrovia_codegen::reference::two_axle_wagon;
 
 const ZETA_AMP: f64 = 0.002;
 
@@ -79,7 +84,38 @@ fn bench(c: &mut Criterion) {
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(3));
 
+    let trace = two_axle_wagon();
+    let native = ferrovia_codegen::jit::compile(&CodegenInput::from(&trace)).expect("jit");
+    let (mut mj, mut fj) = ([0.0; 49], [0.0; 7]);
+    native.evaluate(
+        t,
+        &q,
+        &qd,
+        &mut mj,
+        &mut fj,
+        &ferrovia_expr::NoUserFunctions,
+    );
     let (mut m, mut f) = ([[0.0; 7]; 7], [0.0; 7]);
+    generated::evaluate(t, &q, &qd, &mut m, &mut f);
+    for i in 0..7 {
+        assert_eq!(fj[i], f[i], "jit and generated F[{i}]");
+        for j in 0..7 {
+            assert_eq!(mj[j * 7 + i], m[i][j], "jit and generated M[{i}][{j}]");
+        }
+    }
+    group.bench_function("jit_evaluate", |b| {
+        b.iter(|| {
+            native.evaluate(
+                black_box(t),
+                black_box(&q),
+                black_box(&qd),
+                &mut mj,
+                &mut fj,
+                &ferrovia_expr::NoUserFunctions,
+            );
+            black_box((&mj, &fj));
+        })
+    });
     group.bench_function("generated_evaluate", |b| {
         b.iter(|| {
             generated::evaluate(black_box(t), black_box(&q), black_box(&qd), &mut m, &mut f);

@@ -12,7 +12,7 @@ use crate::{CodegenError, CodegenInput, Options};
 
 /// Integer powers up to this magnitude become `powi` (a few roundings, as
 /// exact as `powf` to about 1e-15 relative); larger ones stay `powf`.
-const MAX_POWI: f64 = 16.0;
+pub(crate) const MAX_POWI: f64 = 16.0;
 
 /// rustfmt's line width.
 const WIDTH: usize = 100;
@@ -150,7 +150,11 @@ pub fn emit_rust(input: &CodegenInput, opts: &Options) -> Result<String, Codegen
     Ok(s)
 }
 
-fn check_len(what: &'static str, found: usize, expected: usize) -> Result<(), CodegenError> {
+pub(crate) fn check_len(
+    what: &'static str,
+    found: usize,
+    expected: usize,
+) -> Result<(), CodegenError> {
     if found == expected {
         Ok(())
     } else {
@@ -164,7 +168,7 @@ fn check_len(what: &'static str, found: usize, expected: usize) -> Result<(), Co
 
 /// The nodes `roots` need, indexed like the graph (`Graph::live`, with
 /// the `Sym` of each live node, which `Graph::node` takes).
-fn reach(g: &Graph, roots: &[Sym]) -> Vec<Option<Sym>> {
+pub(crate) fn reach(g: &Graph, roots: &[Sym]) -> Vec<Option<Sym>> {
     let mut live = vec![None; g.len()];
     let mut stack: Vec<Sym> = roots.to_vec();
     while let Some(s) = stack.pop() {

@@ -50,6 +50,7 @@
 //! ```
 
 mod emit;
+pub mod jit;
 pub mod reference;
 
 use ferrovia_expr::{Graph, Sym};

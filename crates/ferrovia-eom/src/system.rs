@@ -617,6 +617,12 @@ impl System {
         &self.model
     }
 
+    /// The model's functions (profiles, tables, friction laws): what code
+    /// generated from [`System::trace`] calls for its user-function nodes.
+    pub fn functions(&self) -> &Functions {
+        &self.functions
+    }
+
     /// Number of generalized coordinates.
     pub fn n(&self) -> usize {
         self.n

@@ -1,0 +1,724 @@
+//! The same straight-line code as [`crate::emit_rust`], compiled to machine
+//! code at run time with Cranelift: a model loaded from YAML evaluates M
+//! and F without an interpreter and without a Rust build step.
+//!
+//! Every live node of the trace becomes one SSA value, in the graph's
+//! topological order; the semantics are the emitter's (division by a
+//! constant as a product by its reciprocal, integer constant powers as
+//! `powi`, NaN-propagating `min`/`max`/`select`, `sign` 0 at 0). The
+//! transcendental built-ins and user functions are calls into Rust
+//! (`f64::tanh` and the like, [`UserFunctions`]), so results are those of
+//! the generated module to the last bit in everything but the order of
+//! operations Cranelift keeps as written.
+
+use std::collections::HashMap;
+use std::ffi::c_void;
+
+use cranelift_codegen::ir::condcodes::FloatCC;
+use cranelift_codegen::ir::immediates::Ieee64;
+use cranelift_codegen::ir::{
+    self, AbiParam, FuncRef, InstBuilder, MemFlagsData, StackSlotData, StackSlotKind, Value, types,
+};
+use cranelift_codegen::settings::{self, Configurable};
+use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
+use cranelift_jit::{JITBuilder, JITModule};
+use cranelift_module::{FuncId, Linkage, Module, default_libcall_names};
+use ferrovia_expr::{GraphNode, Sym, UserFunctions};
+
+use crate::emit::{MAX_POWI, reach};
+use crate::{CodegenError, CodegenInput};
+
+/// Why a trace could not be compiled.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum JitError {
+    /// The trace is inconsistent or uses a built-in with no translation.
+    #[error(transparent)]
+    Trace(#[from] CodegenError),
+    /// Cranelift refused the host or the function (a bug, or an
+    /// unsupported processor).
+    #[error("native code generation failed: {0}")]
+    Cranelift(String),
+}
+
+fn cranelift(e: impl std::fmt::Display) -> JitError {
+    JitError::Cranelift(e.to_string())
+}
+
+/// The compiled functions' common signature: q, t, q', q'', two output
+/// buffers and the user functions (a `*const &dyn UserFunctions`).
+type Compiled7 = unsafe extern "C" fn(
+    *const f64,
+    f64,
+    *const f64,
+    *const f64,
+    *mut f64,
+    *mut f64,
+    *const c_void,
+);
+
+/// M, F and the element outputs of a traced model as native functions.
+///
+/// ```
+/// use ferrovia_codegen::{CodegenInput, jit};
+/// use ferrovia_expr::{NoUserFunctions, Scalar, Sym, trace};
+///
+/// // A pendulum: M = m l^2, F = -m g l sin(q).
+/// let ((m, f), graph) = trace(|| {
+///     let q = Sym::var(0);
+///     (Sym::c(2.0 * 1.5 * 1.5), q.sin() * (-2.0 * 9.81 * 1.5))
+/// });
+/// let input = CodegenInput {
+///     graph: &graph,
+///     n: 1,
+///     model_name: "pendulum",
+///     coordinates: &["phi".to_string()],
+///     m: &[m],
+///     f: &[f],
+///     outputs: &[],
+///     output_names: &[],
+/// };
+/// let native = jit::compile(&input).unwrap();
+/// let (mut mm, mut ff) = ([0.0], [0.0]);
+/// native.evaluate(0.0, &[0.5], &[0.0], &mut mm, &mut ff, &NoUserFunctions);
+/// assert_eq!(mm[0], 4.5);
+/// assert_eq!(ff[0], -29.43 * 0.5f64.sin());
+/// ```
+pub struct Compiled {
+    /// Owns the executable memory the function pointers point into.
+    module: Option<JITModule>,
+    evaluate: Compiled7,
+    outputs: Compiled7,
+    n: usize,
+    k: usize,
+}
+
+impl std::fmt::Debug for Compiled {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Compiled")
+            .field("n", &self.n)
+            .field("outputs", &self.k)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Drop for Compiled {
+    fn drop(&mut self) {
+        if let Some(m) = self.module.take() {
+            // SAFETY: the only pointers into this memory are `evaluate` and
+            // `outputs`, which die with `self`.
+            unsafe { m.free_memory() };
+        }
+    }
+}
+
+impl Compiled {
+    /// Number of coordinates.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Number of element outputs.
+    pub fn outputs_len(&self) -> usize {
+        self.k
+    }
+
+    /// M (column-major, n x n: the layout LU solvers take) and F at
+    /// (t, q, q'); every entry is written, nothing is allocated.
+    ///
+    /// # Panics
+    /// If a slice's length does not match n (n * n for `m`).
+    pub fn evaluate(
+        &self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        m: &mut [f64],
+        f: &mut [f64],
+        user: &dyn UserFunctions,
+    ) {
+        let n = self.n;
+        assert!(
+            q.len() == n && qd.len() == n && m.len() == n * n && f.len() == n,
+            "Compiled::evaluate: q, q', F need {n} entries and M {}",
+            n * n
+        );
+        let user: *const &dyn UserFunctions = &user;
+        // SAFETY: the function reads q[..n], q'[..n] and writes m[..n*n],
+        // f[..n] (checked above); it reads no q''; `user` outlives the call.
+        unsafe {
+            (self.evaluate)(
+                q.as_ptr(),
+                t,
+                qd.as_ptr(),
+                std::ptr::null(),
+                m.as_mut_ptr(),
+                f.as_mut_ptr(),
+                user.cast(),
+            )
+        }
+    }
+
+    /// Every element output at (t, q, q', q'') (the trace's order).
+    ///
+    /// # Panics
+    /// If a slice's length does not match n, or `out` the number of outputs.
+    pub fn outputs(
+        &self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        out: &mut [f64],
+        user: &dyn UserFunctions,
+    ) {
+        let n = self.n;
+        assert!(
+            q.len() == n && qd.len() == n && qdd.len() == n && out.len() == self.k,
+            "Compiled::outputs: q, q', q'' need {n} entries and out {}",
+            self.k
+        );
+        let user: *const &dyn UserFunctions = &user;
+        // SAFETY: reads q, q', q'' [..n], writes out[..k] (checked above).
+        unsafe {
+            (self.outputs)(
+                q.as_ptr(),
+                t,
+                qd.as_ptr(),
+                qdd.as_ptr(),
+                out.as_mut_ptr(),
+                std::ptr::null_mut(),
+                user.cast(),
+            )
+        }
+    }
+}
+
+/// Compiles M, F (into one function) and the element outputs (another)
+/// for the host processor. Takes a few milliseconds for a wagon.
+///
+/// # Errors
+/// [`JitError::Trace`] for an inconsistent trace (the checks of
+/// [`crate::emit_rust`]), [`JitError::Cranelift`] if code generation fails.
+pub fn compile(input: &CodegenInput) -> Result<Compiled, JitError> {
+    let n = input.n;
+    crate::emit::check_len("coordinates", input.coordinates.len(), n)?;
+    crate::emit::check_len("M", input.m.len(), n * n)?;
+    crate::emit::check_len("F", input.f.len(), n)?;
+
+    let mut flags = settings::builder();
+    flags.set("opt_level", "speed").map_err(cranelift)?;
+    flags
+        .set("use_colocated_libcalls", "false")
+        .map_err(cranelift)?;
+    flags.set("is_pic", "false").map_err(cranelift)?;
+    let isa = cranelift_native::builder()
+        .map_err(cranelift)?
+        .finish(settings::Flags::new(flags))
+        .map_err(cranelift)?;
+    let mut jb = JITBuilder::with_isa(isa, default_libcall_names());
+    for (name, ptr) in symbols() {
+        jb.symbol(name, ptr);
+    }
+    let mut module = JITModule::new(jb);
+
+    // M column-major into the first buffer, F into the second.
+    let mut mf: Vec<(Sym, u8, usize)> = Vec::with_capacity(n * n + n);
+    for (r, &s) in input.m.iter().enumerate() {
+        mf.push((s, 0, (r % n) * n + r / n));
+    }
+    mf.extend(input.f.iter().enumerate().map(|(i, &s)| (s, 1, i)));
+    let outs: Vec<(Sym, u8, usize)> = input
+        .outputs
+        .iter()
+        .enumerate()
+        .map(|(i, &s)| (s, 0, i))
+        .collect();
+    let evaluate = define(&mut module, input, "evaluate", 2 * n + 1, &mf)?;
+    let outputs = define(&mut module, input, "outputs", 3 * n + 1, &outs)?;
+    module.finalize_definitions().map_err(cranelift)?;
+    let ptr = |id: FuncId| -> Compiled7 {
+        let code = module.get_finalized_function(id);
+        // SAFETY: `define` gave the function exactly this signature.
+        unsafe { std::mem::transmute::<*const u8, Compiled7>(code) }
+    };
+    let (evaluate, outputs) = (ptr(evaluate), ptr(outputs));
+    Ok(Compiled {
+        module: Some(module),
+        evaluate,
+        outputs,
+        n,
+        k: input.outputs.len(),
+    })
+}
+
+/// Defines one function writing `roots` ((value, buffer, index)) from the
+/// variable slots below `slots`.
+fn define(
+    module: &mut JITModule,
+    input: &CodegenInput,
+    name: &'static str,
+    slots: usize,
+    roots: &[(Sym, u8, usize)],
+) -> Result<FuncId, JitError> {
+    let ptr = module.target_config().pointer_type();
+    let mut sig = module.make_signature();
+    for ty in [ptr, types::F64, ptr, ptr, ptr, ptr, ptr] {
+        sig.params.push(AbiParam::new(ty));
+    }
+    let id = module
+        .declare_function(name, Linkage::Local, &sig)
+        .map_err(cranelift)?;
+    let imports = Imports::declare(module)?;
+
+    let mut ctx = module.make_context();
+    ctx.func.signature = sig;
+    let mut fctx = FunctionBuilderContext::new();
+    {
+        let mut b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
+        let entry = b.create_block();
+        b.append_block_params_for_function_params(entry);
+        b.switch_to_block(entry);
+        b.seal_block(entry);
+        let p = b.block_params(entry).to_vec();
+        let mut lower = Lower {
+            g: input.graph,
+            b,
+            module,
+            imports: &imports,
+            refs: HashMap::new(),
+            values: vec![None; input.graph.len()],
+            vars: vec![None; slots],
+            n: input.n,
+            slots,
+            function: name,
+            q: p[0],
+            t: p[1],
+            qd: p[2],
+            qdd: p[3],
+            user: p[6],
+            groups: HashMap::new(),
+        };
+        let syms: Vec<Sym> = roots.iter().map(|r| r.0).collect();
+        let live = reach(input.graph, &syms);
+        lower.orders(&live);
+        for s in live.iter().flatten() {
+            lower.node(*s)?;
+        }
+        for &(s, buffer, index) in roots {
+            let v = lower.value(s)?;
+            let base = p[4 + usize::from(buffer)];
+            let offset = i32::try_from(index * 8).map_err(cranelift)?;
+            lower
+                .b
+                .ins()
+                .store(MemFlagsData::trusted(), v, base, offset);
+        }
+        lower.b.ins().return_(&[]);
+        let Lower { b, module, .. } = lower;
+        b.finalize(module.target_config());
+    }
+    module.define_function(id, &mut ctx).map_err(cranelift)?;
+    module.clear_context(&mut ctx);
+    Ok(id)
+}
+
+/// The host functions the compiled code calls, declared in the module.
+struct Imports {
+    ids: HashMap<&'static str, FuncId>,
+}
+
+const F1: [&str; 12] = [
+    "sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "exp", "ln", "log10",
+];
+const F2: [&str; 3] = ["atan2", "hypot", "powf"];
+
+impl Imports {
+    fn declare(module: &mut JITModule) -> Result<Imports, JitError> {
+        let ptr = module.target_config().pointer_type();
+        let mut ids = HashMap::new();
+        let mut declare = |name: &'static str, params: &[ir::Type], ret: bool| {
+            let mut sig = module.make_signature();
+            sig.params.extend(params.iter().map(|&t| AbiParam::new(t)));
+            if ret {
+                sig.returns.push(AbiParam::new(types::F64));
+            }
+            let id = module
+                .declare_function(&symbol(name), Linkage::Import, &sig)
+                .map_err(cranelift)?;
+            ids.insert(name, id);
+            Ok::<(), JitError>(())
+        };
+        for f in F1 {
+            declare(f, &[types::F64], true)?;
+        }
+        for f in F2 {
+            declare(f, &[types::F64, types::F64], true)?;
+        }
+        declare("powi", &[types::F64, types::I32], true)?;
+        declare(
+            "user_call",
+            &[
+                ptr,
+                types::I64,
+                types::I32,
+                types::I32,
+                types::F64,
+                types::F64,
+            ],
+            true,
+        )?;
+        declare(
+            "user_orders",
+            &[ptr, types::I64, types::F64, ptr, types::I64],
+            false,
+        )?;
+        Ok(Imports { ids })
+    }
+}
+
+fn symbol(name: &str) -> String {
+    format!("ferrovia_jit_{name}")
+}
+
+/// One node after another into SSA values.
+struct Lower<'a, 'b> {
+    g: &'a ferrovia_expr::Graph,
+    b: FunctionBuilder<'b>,
+    module: &'a mut JITModule,
+    imports: &'a Imports,
+    refs: HashMap<&'static str, FuncRef>,
+    values: Vec<Option<Value>>,
+    vars: Vec<Option<Value>>,
+    n: usize,
+    slots: usize,
+    function: &'static str,
+    q: Value,
+    t: Value,
+    qd: Value,
+    qdd: Value,
+    user: Value,
+    /// Per (function id, argument node): the highest live order, then the
+    /// stack slot all orders were written to by one `call_orders`.
+    groups: HashMap<(usize, usize), Group>,
+}
+
+enum Group {
+    Planned(u8),
+    Called(ir::StackSlot),
+}
+
+impl Lower<'_, '_> {
+    fn value(&mut self, s: Sym) -> Result<Value, JitError> {
+        match self.values[s.index()] {
+            Some(v) => Ok(v),
+            None => self.node(s),
+        }
+    }
+
+    fn func(&mut self, name: &'static str) -> FuncRef {
+        if let Some(&r) = self.refs.get(name) {
+            return r;
+        }
+        let r = self
+            .module
+            .declare_func_in_func(self.imports.ids[name], self.b.func);
+        self.refs.insert(name, r);
+        r
+    }
+
+    fn call(&mut self, name: &'static str, args: &[Value]) -> Value {
+        let f = self.func(name);
+        let call = self.b.ins().call(f, args);
+        self.b.inst_results(call)[0]
+    }
+
+    fn konst(&mut self, v: f64) -> Value {
+        self.b.ins().f64const(Ieee64::with_float(v))
+    }
+
+    /// `yes` where `a cc b` holds, else `no` (false for NaN operands).
+    fn pick(&mut self, cc: FloatCC, a: Value, b: Value, yes: Value, no: Value) -> Value {
+        let c = self.b.ins().fcmp(cc, a, b);
+        self.b.ins().select(c, yes, no)
+    }
+
+    /// `first` where `a cc1 b`, else `second` where `a cc2 b`, else NaN.
+    fn two_way(
+        &mut self,
+        (a, b): (Value, Value),
+        (cc1, first): (FloatCC, Value),
+        (cc2, second): (FloatCC, Value),
+    ) -> Value {
+        let nan = self.konst(f64::NAN);
+        let inner = self.pick(cc2, a, b, second, nan);
+        self.pick(cc1, a, b, first, inner)
+    }
+
+    fn var(&mut self, slot: usize) -> Result<Value, JitError> {
+        if slot >= self.slots {
+            return Err(CodegenError::Slot {
+                function: self.function,
+                slot,
+                limit: self.slots,
+            }
+            .into());
+        }
+        if let Some(v) = self.vars[slot] {
+            return Ok(v);
+        }
+        let n = self.n;
+        let load = |b: &mut FunctionBuilder, base: Value, i: usize| {
+            b.ins()
+                .load(types::F64, MemFlagsData::trusted(), base, (i * 8) as i32)
+        };
+        let v = match slot {
+            s if s < n => load(&mut self.b, self.q, s),
+            s if s == n => self.t,
+            s if s <= 2 * n => load(&mut self.b, self.qd, s - n - 1),
+            s => load(&mut self.b, self.qdd, s - 2 * n - 1),
+        };
+        self.vars[slot] = Some(v);
+        Ok(v)
+    }
+
+    /// Plans one `call_orders` per one-argument user function and argument.
+    fn orders(&mut self, live: &[Option<Sym>]) {
+        for s in live.iter().flatten() {
+            if let GraphNode::User {
+                id,
+                order,
+                arity: 1,
+                args,
+            } = self.g.node(*s)
+            {
+                let g = self
+                    .groups
+                    .entry((id, args[0].index()))
+                    .or_insert(Group::Planned(0));
+                if let Group::Planned(o) = g {
+                    *o = (*o).max(order);
+                }
+            }
+        }
+    }
+
+    fn node(&mut self, s: Sym) -> Result<Value, JitError> {
+        if let Some(v) = self.values[s.index()] {
+            return Ok(v);
+        }
+        let g = self.g;
+        let v = match g.node(s) {
+            GraphNode::Const(c) => self.konst(c),
+            GraphNode::Var(slot) => self.var(slot)?,
+            GraphNode::Neg(a) => {
+                let a = self.value(a)?;
+                self.b.ins().fneg(a)
+            }
+            GraphNode::Add(a, b) => {
+                let (a, b) = (self.value(a)?, self.value(b)?);
+                self.b.ins().fadd(a, b)
+            }
+            GraphNode::Sub(a, b) => {
+                let (a, b) = (self.value(a)?, self.value(b)?);
+                self.b.ins().fsub(a, b)
+            }
+            GraphNode::Mul(a, b) => {
+                let (a, b) = (self.value(a)?, self.value(b)?);
+                self.b.ins().fmul(a, b)
+            }
+            GraphNode::Div(a, b) => {
+                let x = self.value(a)?;
+                match g.constant(b) {
+                    Some(c) if c.is_finite() && c != 0.0 && (1.0 / c).is_finite() => {
+                        let r = self.konst(1.0 / c);
+                        self.b.ins().fmul(x, r)
+                    }
+                    _ => {
+                        let y = self.value(b)?;
+                        self.b.ins().fdiv(x, y)
+                    }
+                }
+            }
+            GraphNode::Pow(a, b) => {
+                let x = self.value(a)?;
+                match g.constant(b) {
+                    Some(2.0) => self.b.ins().fmul(x, x),
+                    Some(e) if e.fract() == 0.0 && e.abs() <= MAX_POWI => {
+                        let e = self.b.ins().iconst(types::I32, e as i64);
+                        self.call("powi", &[x, e])
+                    }
+                    _ => {
+                        let y = self.value(b)?;
+                        self.call("powf", &[x, y])
+                    }
+                }
+            }
+            GraphNode::Call1(f, a) => {
+                let x = self.value(a)?;
+                match f {
+                    "sqrt" => self.b.ins().sqrt(x),
+                    "abs" => self.b.ins().fabs(x),
+                    "sign" => {
+                        let zero = self.konst(0.0);
+                        let (one, minus) = (self.konst(1.0), self.konst(-1.0));
+                        let pos = self.pick(FloatCC::GreaterThan, x, zero, one, x);
+                        self.pick(FloatCC::LessThan, x, zero, minus, pos)
+                    }
+                    "step" => {
+                        let (zero, one) = (self.konst(0.0), self.konst(1.0));
+                        self.two_way(
+                            (x, zero),
+                            (FloatCC::GreaterThanOrEqual, one),
+                            (FloatCC::LessThan, zero),
+                        )
+                    }
+                    f => match F1.iter().find(|&&k| k == f) {
+                        Some(&name) => self.call(name, &[x]),
+                        None => return Err(CodegenError::Builtin(f).into()),
+                    },
+                }
+            }
+            GraphNode::Call2(f, a, b) => {
+                let (x, y) = (self.value(a)?, self.value(b)?);
+                match f {
+                    "atan2" => self.call("atan2", &[x, y]),
+                    "hypot" => self.call("hypot", &[x, y]),
+                    "min" => self.two_way(
+                        (x, y),
+                        (FloatCC::LessThanOrEqual, x),
+                        (FloatCC::GreaterThan, y),
+                    ),
+                    "max" => self.two_way(
+                        (x, y),
+                        (FloatCC::GreaterThanOrEqual, x),
+                        (FloatCC::LessThan, y),
+                    ),
+                    other => return Err(CodegenError::Builtin(other).into()),
+                }
+            }
+            GraphNode::Select(c, p, m) => {
+                let (c, p, m) = (self.value(c)?, self.value(p)?, self.value(m)?);
+                let zero = self.konst(0.0);
+                self.two_way(
+                    (c, zero),
+                    (FloatCC::GreaterThanOrEqual, p),
+                    (FloatCC::LessThan, m),
+                )
+            }
+            GraphNode::User {
+                id,
+                order,
+                arity: 1,
+                args,
+            } => {
+                let x = self.value(args[0])?;
+                let slot = self.orders_slot(id, args[0].index(), x)?;
+                let ptr = self.module.target_config().pointer_type();
+                self.b
+                    .ins()
+                    .stack_load(ptr, types::F64, slot, i32::from(order) * 8)
+            }
+            GraphNode::User {
+                id,
+                order,
+                arity,
+                args,
+            } => {
+                let (a0, a1) = (self.value(args[0])?, self.value(args[1])?);
+                let id = self.b.ins().iconst(types::I64, id as i64);
+                let order = self.b.ins().iconst(types::I32, i64::from(order));
+                let arity = self.b.ins().iconst(types::I32, i64::from(arity));
+                let user = self.user;
+                self.call("user_call", &[user, id, order, arity, a0, a1])
+            }
+        };
+        self.values[s.index()] = Some(v);
+        Ok(v)
+    }
+
+    /// The stack slot holding orders 0..=max of user function `id` at the
+    /// argument node `arg`, filled by one `call_orders` on first use.
+    fn orders_slot(&mut self, id: usize, arg: usize, x: Value) -> Result<ir::StackSlot, JitError> {
+        let max = match self.groups.get(&(id, arg)) {
+            Some(Group::Called(slot)) => return Ok(*slot),
+            Some(Group::Planned(o)) => *o,
+            None => return Err(cranelift("a user function call was not planned")),
+        };
+        let count = u32::from(max) + 1;
+        let slot = self.b.create_sized_stack_slot(StackSlotData::new(
+            StackSlotKind::ExplicitSlot,
+            count * 8,
+            3,
+        ));
+        let ptr = self.module.target_config().pointer_type();
+        let addr = self.b.ins().stack_addr(ptr, slot, 0);
+        let idv = self.b.ins().iconst(types::I64, id as i64);
+        let countv = self.b.ins().iconst(types::I64, i64::from(count));
+        let f = self.func("user_orders");
+        let user = self.user;
+        self.b.ins().call(f, &[user, idv, x, addr, countv]);
+        self.groups.insert((id, arg), Group::Called(slot));
+        Ok(slot)
+    }
+}
+
+/// The host side of every import: std's functions, as the generated
+/// module calls them.
+fn symbols() -> Vec<(String, *const u8)> {
+    macro_rules! f1 {
+        ($($name:ident => $method:ident),* $(,)?) => {
+            vec![$({
+                extern "C" fn $name(x: f64) -> f64 {
+                    x.$method()
+                }
+                (symbol(stringify!($name)), $name as *const u8)
+            }),*]
+        };
+    }
+    let mut s = f1!(
+        sin => sin, cos => cos, tan => tan, asin => asin, acos => acos, atan => atan,
+        sinh => sinh, cosh => cosh, tanh => tanh, exp => exp, ln => ln, log10 => log10,
+    );
+    extern "C" fn atan2(y: f64, x: f64) -> f64 {
+        y.atan2(x)
+    }
+    extern "C" fn hypot(x: f64, y: f64) -> f64 {
+        x.hypot(y)
+    }
+    extern "C" fn powf(x: f64, y: f64) -> f64 {
+        x.powf(y)
+    }
+    extern "C" fn powi(x: f64, e: i32) -> f64 {
+        x.powi(e)
+    }
+    /// SAFETY (of every call): `user` is the `*const &dyn UserFunctions`
+    /// that `Compiled::evaluate`/`outputs` passed, alive for the call.
+    extern "C" fn user_call(
+        user: *const c_void,
+        id: i64,
+        order: i32,
+        arity: i32,
+        a0: f64,
+        a1: f64,
+    ) -> f64 {
+        let user = unsafe { &*user.cast::<&dyn UserFunctions>() };
+        let args = [a0, a1];
+        let arity = usize::try_from(arity).unwrap_or(2).clamp(1, 2);
+        user.call(id as usize, order as u8, &args[..arity])
+    }
+    extern "C" fn user_orders(user: *const c_void, id: i64, x: f64, out: *mut f64, count: i64) {
+        let user = unsafe { &*user.cast::<&dyn UserFunctions>() };
+        // SAFETY: `out` is the compiled function's stack slot of `count` f64.
+        let out = unsafe { std::slice::from_raw_parts_mut(out, count as usize) };
+        user.call_orders(id as usize, x, out);
+    }
+    s.extend([
+        (symbol("atan2"), atan2 as *const u8),
+        (symbol("hypot"), hypot as *const u8),
+        (symbol("powf"), powf as *const u8),
+        (symbol("powi"), powi as *const u8),
+        (symbol("user_call"), user_call as *const u8),
+        (symbol("user_orders"), user_orders as *const u8),
+    ]);
+    s
+}

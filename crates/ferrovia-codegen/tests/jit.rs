@@ -1,0 +1,331 @@
+//! The run-time compiled back end (`ferrovia_codegen::jit`) against
+//! - the recorded graph's own tape (an independent evaluator of the same
+//!   trace) on the reference traces that use every kind of node and user
+//!   functions, at random states and on both sides of every branch;
+//! - the interpreted builder (`System::evaluate`, `System::forces`) and
+//!   the hand-written closed form (`ferrovia-eom/benches/closed_form/wagon.rs`)
+//!   for the two-axle wagon loaded from its YAML;
+//! - the committed generated module of the same wagon, compiled by rustc:
+//!   the same operations in the same order, so the same bits.
+
+#[path = "../generated/two_axle_wagon.rs"]
+mod generated;
+
+#[path = "../../ferrovia-eom/benches/closed_form/wagon.rs"]
+#[allow(dead_code)]
+mod closed_form;
+
+use ferrovia_codegen::jit::{self, Compiled};
+use ferrovia_codegen::reference::{ReferenceUser, Traced, WAGON_ZETA_AMP, slots};
+use ferrovia_codegen::{CodegenError, CodegenInput};
+use ferrovia_eom::System;
+use ferrovia_expr::{NoUserFunctions, Scalar, Sym, UserFunctions, trace};
+use proptest::prelude::*;
+
+/// Agreement to 1e-13 relative (1e-13 absolute near zero); NaN only with NaN.
+fn close(native: f64, tape: f64) -> bool {
+    if native.is_nan() || tape.is_nan() {
+        return native.is_nan() && tape.is_nan();
+    }
+    if native.is_infinite() || tape.is_infinite() {
+        return native == tape;
+    }
+    (native - tape).abs() <= 1e-13 * native.abs().max(tape.abs()).max(1.0)
+}
+
+/// (M row-major ++ F, outputs) by the trace's tape.
+fn by_tape(
+    tr: &Traced,
+    user: &dyn UserFunctions,
+    t: f64,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> (Vec<f64>, Vec<f64>) {
+    let vars = slots(t, q, qd, qdd);
+    let mut mf = tr.m.clone();
+    mf.extend_from_slice(&tr.f);
+    let run = |roots: &[Sym]| {
+        let tape = tr.graph.tape(roots);
+        let mut buf = tape.buffer();
+        tape.eval(&vars, user, &mut buf);
+        (0..roots.len())
+            .map(|i| buf[tape.root(i)])
+            .collect::<Vec<f64>>()
+    };
+    (run(&mf), run(&tr.outputs))
+}
+
+/// (M row-major ++ F, outputs) by the compiled functions.
+fn by_native(
+    native: &Compiled,
+    user: &dyn UserFunctions,
+    t: f64,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> (Vec<f64>, Vec<f64>) {
+    let n = native.n();
+    let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
+    native.evaluate(t, q, qd, &mut m, &mut f, user);
+    let mut out = vec![0.0; native.outputs_len()];
+    native.outputs(t, q, qd, qdd, &mut out, user);
+    // Column-major to row-major.
+    let mut mf: Vec<f64> = (0..n * n).map(|r| m[(r % n) * n + r / n]).collect();
+    mf.extend_from_slice(&f);
+    (mf, out)
+}
+
+fn assert_all_close(what: &str, native: &[f64], tape: &[f64]) {
+    assert_eq!(native.len(), tape.len(), "{what}");
+    for (i, (a, b)) in native.iter().zip(tape).enumerate() {
+        assert!(close(*a, *b), "{what}[{i}]: native {a:e}, tape {b:e}");
+    }
+}
+
+fn compiled(tr: &Traced) -> Compiled {
+    jit::compile(&CodegenInput::from(tr)).expect("compiles")
+}
+
+proptest! {
+    #[test]
+    fn every_node_compiled_equals_the_tape(
+        q in prop::array::uniform3(-3.0f64..3.0),
+        qd in prop::array::uniform3(-3.0f64..3.0),
+        qdd in prop::array::uniform3(-50.0f64..50.0),
+        t in 0.0f64..10.0,
+    ) {
+        let tr = ferrovia_codegen::reference::every_node();
+        let native = compiled(&tr);
+        let (mf, out) = by_tape(&tr, &NoUserFunctions, t, &q, &qd, &qdd);
+        let (nmf, nout) = by_native(&native, &NoUserFunctions, t, &q, &qd, &qdd);
+        assert_all_close("M, F", &nmf, &mf);
+        assert_all_close("outputs", &nout, &out);
+    }
+
+    #[test]
+    fn user_function_compiled_equals_the_tape(
+        q in prop::array::uniform2(-3.0f64..3.0),
+        qd in prop::array::uniform2(-3.0f64..3.0),
+        qdd in prop::array::uniform2(-50.0f64..50.0),
+        t in 0.0f64..10.0,
+    ) {
+        let tr = ferrovia_codegen::reference::user_functions();
+        let native = compiled(&tr);
+        let (mf, out) = by_tape(&tr, &ReferenceUser, t, &q, &qd, &qdd);
+        let (nmf, nout) = by_native(&native, &ReferenceUser, t, &q, &qd, &qdd);
+        assert_all_close("M, F", &nmf, &mf);
+        assert_all_close("outputs", &nout, &out);
+    }
+}
+
+#[test]
+fn the_select_branch_with_a_nan_literal_is_taken_by_both() {
+    let tr = ferrovia_codegen::reference::every_node();
+    let native = compiled(&tr);
+    let (q, qd, qdd) = ([10.5, 0.3, -0.2], [0.1, 0.2, 0.3], [1.0, 2.0, 3.0]);
+    let (mf, _) = by_tape(&tr, &NoUserFunctions, 1.0, &q, &qd, &qdd);
+    let (nmf, _) = by_native(&native, &NoUserFunctions, 1.0, &q, &qd, &qdd);
+    assert!(nmf[11].is_nan() && mf[11].is_nan());
+    assert!(nmf[9].is_finite() && close(nmf[9], mf[9]));
+}
+
+/// The built-ins with their own semantics, at the points where they differ
+/// from the obvious machine instruction: 0, -0, NaN, equal arguments.
+#[test]
+fn branch_built_ins_keep_the_expression_languages_semantics() {
+    let ((m, f), graph) = trace(|| {
+        let (a, b) = (Sym::var(0), Sym::var(1));
+        let f = vec![a.sign(), a.step(), a.min(b), a.max(b)];
+        (vec![Sym::c(1.0); 16], f)
+    });
+    let names: Vec<String> = ["a", "b", "c", "d"].map(String::from).to_vec();
+    let input = CodegenInput {
+        graph: &graph,
+        n: 4,
+        model_name: "built-ins",
+        coordinates: &names,
+        m: &m,
+        f: &f,
+        outputs: &[],
+        output_names: &[],
+    };
+    let native = jit::compile(&input).expect("compiles");
+    let tape = graph.tape(&f);
+    let mut buf = tape.buffer();
+    let nan = f64::NAN;
+    for (a, b) in [
+        (0.0, 0.0),
+        (-0.0, 0.0),
+        (0.0, -0.0),
+        (nan, 1.0),
+        (1.0, nan),
+        (2.0, -3.0),
+        (-2.0, 3.0),
+        (f64::INFINITY, 1.0),
+    ] {
+        let q = [a, b, 0.0, 0.0];
+        let vars = slots(0.0, &q, &[0.0; 4], &[]);
+        tape.eval(&vars, &NoUserFunctions, &mut buf);
+        let (mut mm, mut ff) = ([0.0; 16], [0.0; 4]);
+        native.evaluate(0.0, &q, &[0.0; 4], &mut mm, &mut ff, &NoUserFunctions);
+        for (i, x) in ff.iter().enumerate() {
+            let y = buf[tape.root(i)];
+            assert!(
+                x.to_bits() == y.to_bits() || x.is_nan() && y.is_nan(),
+                "f[{i}] at ({a}, {b}): native {x:?}, tape {y:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn accelerations_in_m_and_f_are_refused() {
+    // n = 1: q is slot 0, t 1, q' 2, q'' 3.
+    let ((m, f), graph) = trace(|| (vec![Sym::c(1.0)], vec![Sym::var(3) * 2.0]));
+    let input = CodegenInput {
+        graph: &graph,
+        n: 1,
+        model_name: "bad",
+        coordinates: &["z".to_string()],
+        m: &m,
+        f: &f,
+        outputs: &[],
+        output_names: &[],
+    };
+    let err = jit::compile(&input).expect_err("q'' in F");
+    assert_eq!(
+        err,
+        jit::JitError::Trace(CodegenError::Slot {
+            function: "evaluate",
+            slot: 3,
+            limit: 3
+        })
+    );
+}
+
+fn wagon() -> System {
+    let path = std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/two-axle-wagon.yaml"
+    ));
+    let (model, _) = ferrovia_model::load_model(path, &[("zeta_amp".into(), WAGON_ZETA_AMP)])
+        .unwrap_or_else(|r| panic!("{}", r.render()));
+    System::new(&model).expect("system")
+}
+
+/// |a - b| <= tol (|a| + |b|) + floor.
+fn near(a: f64, b: f64, tol: f64, floor: f64) -> bool {
+    (a - b).abs() <= tol * (a.abs() + b.abs()) + floor
+}
+
+/// The compiled wagon against the interpreted builder (M, F, outputs) and
+/// q'' against the closed form.
+fn check_wagon(system: &System, native: &Compiled, t: f64, q: &[f64; 7], qd: &[f64; 7]) {
+    let mut ws = system.workspace();
+    system
+        .accelerations(&mut ws, t, q, qd)
+        .expect("builder solves");
+    let (mut m, mut f) = ([0.0; 49], [0.0; 7]);
+    native.evaluate(t, q, qd, &mut m, &mut f, system.functions());
+    for i in 0..7 {
+        for j in 0..7 {
+            let (a, b) = (m[j * 7 + i], ws.m[(i, j)]);
+            assert!(near(a, b, 1e-13, 1e-9), "M[{i}][{j}] {a} vs {b}");
+        }
+        assert!(
+            near(f[i], ws.f[i], 1e-13, 3e-7),
+            "F[{i}] {} vs {}",
+            f[i],
+            ws.f[i]
+        );
+    }
+    let qdd: Vec<f64> = ws.qdd.iter().copied().collect();
+    let mut out = vec![0.0; native.outputs_len()];
+    native.outputs(t, q, qd, &qdd, &mut out, system.functions());
+    let builder: Vec<f64> = system
+        .forces(&ws)
+        .flat_map(|(_, qs)| qs.into_iter().map(|(_, v)| v))
+        .collect();
+    assert_eq!(out.len(), builder.len());
+    for (k, (a, b)) in out.iter().zip(&builder).enumerate() {
+        assert!(near(*a, *b, 1e-12, 1e-6), "output {k}: {a} vs {b}");
+    }
+
+    let wagon = closed_form::Wagon::spec_a(WAGON_ZETA_AMP);
+    let (mut mc, mut fc) = ([[0.0; 7]; 7], [0.0; 7]);
+    wagon.evaluate(t, q, qd, &mut mc, &mut fc);
+    assert!(
+        closed_form::solve7(&mut mc, &mut fc),
+        "closed form singular"
+    );
+    let mut rows: [[f64; 7]; 7] = std::array::from_fn(|i| std::array::from_fn(|j| m[j * 7 + i]));
+    assert!(
+        closed_form::solve7(&mut rows, &mut f),
+        "compiled M singular"
+    );
+    let norm = fc.iter().map(|v| v * v).sum::<f64>().sqrt();
+    for i in 0..7 {
+        assert!(
+            (f[i] - fc[i]).abs() <= 1e-9 * norm,
+            "q''[{i}]: compiled {} closed form {}",
+            f[i],
+            fc[i]
+        );
+    }
+}
+
+#[test]
+fn compiled_wagon_at_the_spec_states() {
+    let system = wagon();
+    let native = jit::compile(&CodegenInput::from(&system.trace().expect("traces"))).expect("jit");
+    let s1_q = [1.3, 0.002, -0.001, 0.0005, -0.0003, 0.0, 0.0];
+    let s1_qd = [
+        27.78,
+        0.01,
+        -0.008,
+        0.012,
+        -0.005,
+        27.70 / 0.46,
+        27.70 / 0.455,
+    ];
+    let s0_qd = [27.78, 0.0, 0.0, 0.0, 0.0, 27.70 / 0.46, 27.70 / 0.455];
+    check_wagon(&system, &native, 5.0, &[0.0; 7], &s0_qd);
+    check_wagon(&system, &native, 5.0, &s1_q, &s1_qd);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Braking, wheels sliding or rolling, anywhere on the track.
+    #[test]
+    fn compiled_wagon_at_random_states(
+        q in prop::array::uniform7(-0.01f64..0.01),
+        qd in prop::array::uniform7(-0.5f64..0.5),
+        x in 0.0f64..800.0,
+        v in 0.5f64..40.0,
+        slip in prop::array::uniform2(-0.3f64..0.3),
+        t in 0.0f64..30.0,
+    ) {
+        let system = wagon();
+        let native = jit::compile(&CodegenInput::from(&system.trace().expect("traces")))
+            .expect("jit");
+        let (mut q, mut qd) = (q, qd);
+        q[0] = x;
+        qd[0] = v;
+        qd[5] = v / 0.46 * (1.0 + slip[0]);
+        qd[6] = v / 0.455 * (1.0 + slip[1]);
+        check_wagon(&system, &native, t, &q, &qd);
+
+        let (mut m, mut f) = ([[0.0; 7]; 7], [0.0; 7]);
+        generated::evaluate(t, &q, &qd, &mut m, &mut f);
+        let (mut mj, mut fj) = ([0.0; 49], [0.0; 7]);
+        native.evaluate(t, &q, &qd, &mut mj, &mut fj, system.functions());
+        for i in 0..7 {
+            prop_assert_eq!(fj[i].to_bits(), f[i].to_bits(), "F[{}]", i);
+            for j in 0..7 {
+                prop_assert_eq!(mj[j * 7 + i].to_bits(), m[i][j].to_bits(), "M[{}][{}]", i, j);
+            }
+        }
+    }
+}
