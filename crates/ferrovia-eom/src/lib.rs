@@ -7,6 +7,7 @@
 //! built once), and [`System::solve`] gives q'' (faer LU). The derivation is
 //! in [`system`]'s documentation.
 
+mod dense;
 pub mod equilibrium;
 mod kinematics;
 mod schedule;
@@ -14,6 +15,7 @@ pub mod system;
 mod trace;
 mod tree;
 
+pub use dense::DenseLu;
 pub use equilibrium::{Equilibrium, EquilibriumMethod, EquilibriumOptions};
 pub use system::{System, Workspace};
 pub use trace::Trace;

@@ -24,6 +24,7 @@ use nalgebra::{DMatrix, DVector};
 use sprs::{CsMat, TriMat};
 
 use crate::EomError;
+use crate::dense::DenseLu;
 use crate::kinematics::{Bodies, BodyKinematics};
 use crate::schedule::{BLOCK_BODIES, Block, ElementInfo, Schedule};
 use crate::trace::{EvalScalar, OwnedBuffers};
@@ -197,10 +198,7 @@ pub struct Workspace {
     pub qdd: DVector<f64>,
     /// Sparse M (CSR, the system's pattern) of the last sparse evaluation.
     pub m_sparse: CsMat<f64>,
-    lu: DMatrix<f64>,
-    perm: Vec<usize>,
-    perm_inv: Vec<usize>,
-    stack: faer::dyn_stack::MemBuffer,
+    lu: DenseLu,
     /// Numeric sparse LU of M^T (faer keeps its buffers between solves).
     sp_numeric: NumericLu<usize, f64>,
     /// Scratch of the sparse numeric factorization and solve.
@@ -719,17 +717,6 @@ impl System {
         let n = self.n;
         let nd = if dense { n } else { 0 };
         let par = faer::Par::Seq;
-        let req = faer::linalg::lu::partial_pivoting::factor::lu_in_place_scratch::<usize, f64>(
-            nd,
-            nd,
-            par,
-            Default::default(),
-        )
-        .or(
-            faer::linalg::lu::partial_pivoting::solve::solve_in_place_scratch::<usize, f64>(
-                nd, 1, par,
-            ),
-        );
         let b = self.owned_buffers::<f64>();
         let sp_req = self
             .sp_symbolic
@@ -753,10 +740,7 @@ impl System {
             m: DMatrix::zeros(nd, nd),
             qdd: DVector::zeros(n),
             m_sparse: self.pattern.clone(),
-            lu: DMatrix::zeros(nd, nd),
-            perm: vec![0; nd],
-            perm_inv: vec![0; nd],
-            stack: faer::dyn_stack::MemBuffer::new(req),
+            lu: DenseLu::new(nd),
             sp_numeric: NumericLu::new(),
             sp_stack: faer::dyn_stack::MemBuffer::new(sp_req),
             t: 0.0,
@@ -1036,38 +1020,12 @@ impl System {
     /// Solves M q'' = F for the last dense evaluation (LU with partial
     /// pivoting, in place, no allocation) and completes reaction outputs.
     pub fn solve(&self, ws: &mut Workspace) -> Result<(), EomError> {
-        use faer::linalg::lu::partial_pivoting::{factor, solve};
         let n = self.n;
-        if ws.lu.nrows() != n {
+        if ws.lu.n() != n {
             return Err(EomError::SparseWorkspace);
         }
-        ws.lu.as_mut_slice().copy_from_slice(ws.m.as_slice());
         ws.qdd.as_mut_slice().copy_from_slice(ws.f.as_slice());
-        if n <= SMALL_LU {
-            lu_solve_small(ws.lu.as_mut_slice(), n, ws.qdd.as_mut_slice());
-        } else {
-            let par = faer::Par::Seq;
-            let stack = faer::dyn_stack::MemStack::new(&mut ws.stack);
-            let a = faer::MatMut::from_column_major_slice_mut(ws.lu.as_mut_slice(), n, n);
-            let (_, perm) = factor::lu_in_place(
-                a,
-                &mut ws.perm,
-                &mut ws.perm_inv,
-                par,
-                stack,
-                Default::default(),
-            );
-            let lu = faer::MatRef::from_column_major_slice(ws.lu.as_slice(), n, n);
-            let rhs = faer::MatMut::from_column_major_slice_mut(ws.qdd.as_mut_slice(), n, 1);
-            solve::solve_in_place(lu, lu, perm, rhs, par, stack);
-        }
-        let max_piv = (0..n).map(|i| ws.lu[(i, i)].abs()).fold(0.0, f64::max);
-        let min_piv = (0..n)
-            .map(|i| ws.lu[(i, i)].abs())
-            .fold(f64::INFINITY, f64::min);
-        // A NaN pivot counts as singular too.
-        let well_conditioned = min_piv > 1e-14 * max_piv;
-        if n > 0 && !well_conditioned || ws.qdd.iter().any(|x| !x.is_finite()) {
+        if !ws.lu.solve(ws.m.as_slice(), ws.qdd.as_mut_slice()) {
             return Err(EomError::Singular { t: ws.t });
         }
         self.finish_reactions(ws);
@@ -1286,73 +1244,9 @@ impl std::fmt::Debug for Workspace {
     }
 }
 
-/// Up to this n, [`System::solve`] uses [`lu_solve_small`]: for a handful
-/// of coordinates faer's blocked, SIMD-dispatched LU costs more than the
-/// arithmetic (7 coordinates: about 7000 instructions against 700).
-const SMALL_LU: usize = 16;
-
 /// Largest model whose constant part of M is also kept dense (n^2 doubles);
 /// above it the dense path scatters the CSR constant part instead.
 const DENSE_CONST_MAX: usize = 512;
-
-/// Solves A x = b in place: LU with partial pivoting of the column-major
-/// n x n `a` (U on and above the diagonal, unit L below), then `b` becomes
-/// x. A zero pivot is skipped, leaving a non-finite x and a zero diagonal
-/// entry for the caller's checks.
-fn lu_solve_small(a: &mut [f64], n: usize, b: &mut [f64]) {
-    for k in 0..n {
-        let mut p = k;
-        let mut best = a[k * n + k].abs();
-        for i in k + 1..n {
-            let v = a[k * n + i].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        if p != k {
-            for j in 0..n {
-                a.swap(j * n + k, j * n + p);
-            }
-            b.swap(k, p);
-        }
-        let pivot = a[k * n + k];
-        if pivot == 0.0 {
-            continue;
-        }
-        let inv = 1.0 / pivot;
-        for i in k + 1..n {
-            a[k * n + i] *= inv;
-        }
-        // Columns after k, against column k (split so that the slices'
-        // lengths are known and the inner loops carry no bounds checks).
-        let (head, tail) = a.split_at_mut((k + 1) * n);
-        let lk = &head[k * n + k + 1..(k + 1) * n];
-        for colj in tail.chunks_exact_mut(n) {
-            let u = colj[k];
-            if u != 0.0 {
-                for (x, l) in colj[k + 1..].iter_mut().zip(lk) {
-                    *x -= l * u;
-                }
-            }
-        }
-        let (bh, bt) = b.split_at_mut(k + 1);
-        let bk = bh[k];
-        if bk != 0.0 {
-            for (x, l) in bt.iter_mut().zip(lk) {
-                *x -= l * bk;
-            }
-        }
-    }
-    for k in (0..n).rev() {
-        b[k] /= a[k * n + k];
-        let bk = b[k];
-        let (bh, _) = b.split_at_mut(k);
-        for (x, u) in bh.iter_mut().zip(&a[k * n..k * n + k]) {
-            *x -= u * bk;
-        }
-    }
-}
 
 #[inline]
 fn mat3_vec<S: Scalar>(a: &[[f64; 3]; 3], v: [S; 3]) -> [S; 3] {
@@ -1362,7 +1256,7 @@ fn mat3_vec<S: Scalar>(a: &[[f64; 3]; 3], v: [S; 3]) -> [S; 3] {
 
 #[cfg(test)]
 mod tests {
-    use super::{System, lu_solve_small};
+    use super::System;
 
     /// Wagons share the columns of their equal constant Jacobians (the
     /// body and the two wheelsets): a train of 12 has the one wagon's
@@ -1456,48 +1350,5 @@ mod tests {
             close(&ws.outputs, &reference.outputs, "outputs", block);
             close(ws.qdd.as_slice(), reference.qdd.as_slice(), "q''", block);
         }
-    }
-
-    /// Against x known in advance, on matrices that need row exchanges
-    /// (zero and tiny leading entries) and on a non-symmetric one.
-    #[test]
-    fn small_lu_solves_with_pivoting() {
-        let cases: [(usize, Vec<f64>); 3] = [
-            // Rows: [0 1; 1 0] (a permutation).
-            (2, vec![0.0, 1.0, 1.0, 0.0]),
-            // Column-major 3x3 with a tiny leading pivot.
-            (3, vec![1e-12, 4.0, 7.0, 2.0, 5.0, 8.0, 3.0, 6.0, 10.0]),
-            // 5x5 non-symmetric, diagonally weak.
-            (
-                5,
-                (0..25)
-                    .map(|k| ((k * 7 % 11) as f64 - 5.0) / 3.0 + if k % 6 == 0 { 0.1 } else { 0.0 })
-                    .collect(),
-            ),
-        ];
-        for (n, a) in cases {
-            let x: Vec<f64> = (0..n).map(|i| 1.0 + i as f64 * 0.5).collect();
-            let b: Vec<f64> = (0..n)
-                .map(|i| (0..n).map(|j| a[j * n + i] * x[j]).sum())
-                .collect();
-            let (mut lu, mut sol) = (a.clone(), b.clone());
-            lu_solve_small(&mut lu, n, &mut sol);
-            for i in 0..n {
-                assert!(
-                    (sol[i] - x[i]).abs() < 1e-9 * (1.0 + x[i].abs()),
-                    "n = {n}: x[{i}] = {} expected {}",
-                    sol[i],
-                    x[i]
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn a_singular_matrix_leaves_a_zero_pivot_and_a_non_finite_solution() {
-        let (mut a, mut b) = (vec![1.0, 2.0, 2.0, 4.0], vec![1.0, 1.0]);
-        lu_solve_small(&mut a, 2, &mut b);
-        assert_eq!(a[3], 0.0);
-        assert!(b.iter().any(|v| !v.is_finite()));
     }
 }

@@ -1,0 +1,242 @@
+//! Dense M q'' = F solved in place, with no allocation per solve: the
+//! solver of [`crate::System::solve`], public for callers that assemble M
+//! and F themselves (code generated or compiled from a trace).
+
+use faer::linalg::lu::partial_pivoting::{factor, solve};
+
+/// LU with partial pivoting of an n x n column-major matrix, with its
+/// buffers (the copy of M, the permutations, faer's scratch) allocated
+/// once.
+///
+/// ```
+/// use ferrovia_eom::DenseLu;
+///
+/// // Column-major [[0, 2], [1, 1]]: needs a row exchange.
+/// let m = [0.0, 1.0, 2.0, 1.0];
+/// let mut x = [4.0, 3.0];
+/// let mut lu = DenseLu::new(2);
+/// assert!(lu.solve(&m, &mut x));
+/// assert_eq!(x, [1.0, 2.0]);
+/// assert!(!lu.solve(&[1.0, 2.0, 2.0, 4.0], &mut [1.0, 1.0]), "singular");
+/// ```
+pub struct DenseLu {
+    n: usize,
+    lu: Vec<f64>,
+    perm: Vec<usize>,
+    perm_inv: Vec<usize>,
+    stack: faer::dyn_stack::MemBuffer,
+}
+
+impl std::fmt::Debug for DenseLu {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DenseLu")
+            .field("n", &self.n)
+            .finish_non_exhaustive()
+    }
+}
+
+impl DenseLu {
+    pub fn new(n: usize) -> DenseLu {
+        let par = faer::Par::Seq;
+        let req = factor::lu_in_place_scratch::<usize, f64>(n, n, par, Default::default())
+            .or(solve::solve_in_place_scratch::<usize, f64>(n, 1, par));
+        DenseLu {
+            n,
+            lu: vec![0.0; n * n],
+            perm: vec![0; n],
+            perm_inv: vec![0; n],
+            stack: faer::dyn_stack::MemBuffer::new(req),
+        }
+    }
+
+    /// Size n.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Solves M x = b: `m` is M column-major (n * n), `x` holds b on entry
+    /// and x on return. False if M is singular (a pivot below 1e-14 of the
+    /// largest, or NaN) or x is not finite; `m` is not modified.
+    ///
+    /// # Panics
+    /// If `m` does not have n * n entries or `x` n.
+    pub fn solve(&mut self, m: &[f64], x: &mut [f64]) -> bool {
+        let n = self.n;
+        assert!(
+            m.len() == n * n && x.len() == n,
+            "DenseLu::solve: M needs {} entries and x {n}",
+            n * n
+        );
+        self.lu.copy_from_slice(m);
+        if n <= SMALL_LU {
+            lu_solve_small(&mut self.lu, n, x);
+        } else {
+            let par = faer::Par::Seq;
+            let stack = faer::dyn_stack::MemStack::new(&mut self.stack);
+            let a = faer::MatMut::from_column_major_slice_mut(&mut self.lu, n, n);
+            let (_, perm) = factor::lu_in_place(
+                a,
+                &mut self.perm,
+                &mut self.perm_inv,
+                par,
+                stack,
+                Default::default(),
+            );
+            let lu = faer::MatRef::from_column_major_slice(&self.lu, n, n);
+            let rhs = faer::MatMut::from_column_major_slice_mut(x, n, 1);
+            solve::solve_in_place(lu, lu, perm, rhs, par, stack);
+        }
+        let diag = |i: usize| self.lu[i * n + i].abs();
+        let max_piv = (0..n).map(diag).fold(0.0, f64::max);
+        let min_piv = (0..n).map(diag).fold(f64::INFINITY, f64::min);
+        // A NaN pivot counts as singular too.
+        let well_conditioned = min_piv > 1e-14 * max_piv;
+        (n == 0 || well_conditioned) && x.iter().all(|v| v.is_finite())
+    }
+}
+
+/// Up to this n, [`DenseLu`] uses [`lu_solve_small`]: for a handful
+/// of coordinates faer's blocked, SIMD-dispatched LU costs more than the
+/// arithmetic (7 coordinates: about 7000 instructions against 700).
+const SMALL_LU: usize = 16;
+
+/// Solves A x = b in place: LU with partial pivoting of the column-major
+/// n x n `a` (U on and above the diagonal, unit L below), then `b` becomes
+/// x. A zero pivot is skipped, leaving a non-finite x and a zero diagonal
+/// entry for the caller's checks.
+fn lu_solve_small(a: &mut [f64], n: usize, b: &mut [f64]) {
+    for k in 0..n {
+        let mut p = k;
+        let mut best = a[k * n + k].abs();
+        for i in k + 1..n {
+            let v = a[k * n + i].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if p != k {
+            for j in 0..n {
+                a.swap(j * n + k, j * n + p);
+            }
+            b.swap(k, p);
+        }
+        let pivot = a[k * n + k];
+        if pivot == 0.0 {
+            continue;
+        }
+        let inv = 1.0 / pivot;
+        for i in k + 1..n {
+            a[k * n + i] *= inv;
+        }
+        // Columns after k, against column k (split so that the slices'
+        // lengths are known and the inner loops carry no bounds checks).
+        let (head, tail) = a.split_at_mut((k + 1) * n);
+        let lk = &head[k * n + k + 1..(k + 1) * n];
+        for colj in tail.chunks_exact_mut(n) {
+            let u = colj[k];
+            if u != 0.0 {
+                for (x, l) in colj[k + 1..].iter_mut().zip(lk) {
+                    *x -= l * u;
+                }
+            }
+        }
+        let (bh, bt) = b.split_at_mut(k + 1);
+        let bk = bh[k];
+        if bk != 0.0 {
+            for (x, l) in bt.iter_mut().zip(lk) {
+                *x -= l * bk;
+            }
+        }
+    }
+    for k in (0..n).rev() {
+        b[k] /= a[k * n + k];
+        let bk = b[k];
+        let (bh, _) = b.split_at_mut(k);
+        for (x, u) in bh.iter_mut().zip(&a[k * n..k * n + k]) {
+            *x -= u * bk;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{DenseLu, lu_solve_small};
+
+    /// Against x known in advance, on matrices that need row exchanges
+    /// (zero and tiny leading entries) and on a non-symmetric one.
+    #[test]
+    fn small_lu_solves_with_pivoting() {
+        let cases: [(usize, Vec<f64>); 3] = [
+            // Rows: [0 1; 1 0] (a permutation).
+            (2, vec![0.0, 1.0, 1.0, 0.0]),
+            // Column-major 3x3 with a tiny leading pivot.
+            (3, vec![1e-12, 4.0, 7.0, 2.0, 5.0, 8.0, 3.0, 6.0, 10.0]),
+            // 5x5 non-symmetric, diagonally weak.
+            (
+                5,
+                (0..25)
+                    .map(|k| ((k * 7 % 11) as f64 - 5.0) / 3.0 + if k % 6 == 0 { 0.1 } else { 0.0 })
+                    .collect(),
+            ),
+        ];
+        for (n, a) in cases {
+            let x: Vec<f64> = (0..n).map(|i| 1.0 + i as f64 * 0.5).collect();
+            let b: Vec<f64> = (0..n)
+                .map(|i| (0..n).map(|j| a[j * n + i] * x[j]).sum())
+                .collect();
+            let (mut lu, mut sol) = (a.clone(), b.clone());
+            lu_solve_small(&mut lu, n, &mut sol);
+            for i in 0..n {
+                assert!(
+                    (sol[i] - x[i]).abs() < 1e-9 * (1.0 + x[i].abs()),
+                    "n = {n}: x[{i}] = {} expected {}",
+                    sol[i],
+                    x[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_singular_matrix_leaves_a_zero_pivot_and_a_non_finite_solution() {
+        let (mut a, mut b) = (vec![1.0, 2.0, 2.0, 4.0], vec![1.0, 1.0]);
+        lu_solve_small(&mut a, 2, &mut b);
+        assert_eq!(a[3], 0.0);
+        assert!(b.iter().any(|v| !v.is_finite()));
+    }
+
+    /// The faer path (n > 16) against x known in advance, and its
+    /// singular check.
+    #[test]
+    fn large_systems_solve_through_faer() {
+        let n = 24;
+        let a: Vec<f64> = (0..n * n)
+            .map(|k| {
+                let (i, j) = (k % n, k / n);
+                if i == j {
+                    4.0
+                } else {
+                    ((k * 7 % 13) as f64 - 6.0) / 20.0
+                }
+            })
+            .collect();
+        let x: Vec<f64> = (0..n).map(|i| 1.0 - i as f64 * 0.1).collect();
+        let mut b: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|j| a[j * n + i] * x[j]).sum())
+            .collect();
+        let mut lu = DenseLu::new(n);
+        assert!(lu.solve(&a, &mut b));
+        for i in 0..n {
+            assert!(
+                (b[i] - x[i]).abs() < 1e-12,
+                "x[{i}] = {} expected {}",
+                b[i],
+                x[i]
+            );
+        }
+        let mut singular = a.clone();
+        singular[n..2 * n].copy_from_slice(&a[..n]);
+        assert!(!lu.solve(&singular, &mut vec![1.0; n]));
+    }
+}
