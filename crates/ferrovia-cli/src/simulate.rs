@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use ferrovia::model::scenario::IntegratorKind;
-use ferrovia::run::{EndReason, RunOptions};
+use ferrovia::run::{Backend, EndReason, RunOptions};
 
 use crate::args::SetArgs;
 use crate::style::Style;
@@ -78,6 +78,19 @@ pub struct SimulateArgs {
     /// Linear algebra of M: sparse above 64 coordinates unless given
     #[arg(long, value_enum, value_name = "KIND")]
     matrix: Option<Matrix>,
+    /// How M and F are evaluated while integrating
+    #[arg(long, value_enum, default_value = "auto")]
+    backend: BackendArg,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BackendArg {
+    /// Compiled when the model can be traced and runs dense, interpreted otherwise
+    Auto,
+    /// The generic builder's interpreter: every model, dense or sparse
+    Interpreted,
+    /// The model's traced M and F compiled to native code at start-up (Cranelift)
+    Compiled,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -147,6 +160,11 @@ pub fn run(a: &SimulateArgs, style: Style) -> Result<ExitCode> {
         plots: !a.no_plots,
         interrupt: Some(interrupt),
         sparse: a.matrix.map(|m| m == Matrix::Sparse),
+        backend: match a.backend {
+            BackendArg::Auto => Backend::Auto,
+            BackendArg::Interpreted => Backend::Interpreted,
+            BackendArg::Compiled => Backend::Compiled,
+        },
     };
     eprintln!(
         "simulating {} / {} -> {}",
@@ -191,8 +209,8 @@ pub fn run(a: &SimulateArgs, style: Style) -> Result<ExitCode> {
         r => format!("{r:.3}"),
     };
     text.push_str(&format!(
-        "  {} steps, {rtf} simulated s per wall s\n  time series: {}\n  summary:     {}\n",
-        s.steps, s.outputs.timeseries, s.outputs.summary
+        "  {} steps ({} M and F), {rtf} simulated s per wall s\n  time series: {}\n  summary:     {}\n",
+        s.steps, s.backend, s.outputs.timeseries, s.outputs.summary
     ));
     for (key, f) in &s.families {
         text.push_str(&format!(

@@ -11,7 +11,7 @@
 //! the generated module to the last bit in everything but the order of
 //! operations Cranelift keeps as written.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::ffi::c_void;
 
 use cranelift_codegen::ir::condcodes::FloatCC;
@@ -287,7 +287,6 @@ fn define(
             imports: &imports,
             refs: HashMap::new(),
             values: vec![None; input.graph.len()],
-            vars: vec![None; slots],
             n: input.n,
             slots,
             function: name,
@@ -297,14 +296,16 @@ fn define(
             qdd: p[3],
             user: p[6],
             groups: HashMap::new(),
+            sin_cos: HashMap::new(),
         };
         let syms: Vec<Sym> = roots.iter().map(|r| r.0).collect();
         let live = reach(input.graph, &syms);
         lower.orders(&live);
-        for s in live.iter().flatten() {
-            lower.node(*s)?;
-        }
+        // Each root's operands right before it, and the root stored at
+        // once: short live ranges, few spills around the calls (which
+        // clobber every vector register).
         for &(s, buffer, index) in roots {
+            lower.demand(s)?;
             let v = lower.value(s)?;
             let base = p[4 + usize::from(buffer)];
             let offset = i32::try_from(index * 8).map_err(cranelift)?;
@@ -320,6 +321,25 @@ fn define(
     module.define_function(id, &mut ctx).map_err(cranelift)?;
     module.clear_context(&mut ctx);
     Ok(id)
+}
+
+/// The operands of node `x` (user functions: their arity); the unused
+/// entries are `x` itself.
+fn operands(x: Sym, node: &GraphNode) -> ([Sym; 3], usize) {
+    match *node {
+        GraphNode::Const(_) | GraphNode::Var(_) => ([x; 3], 0),
+        GraphNode::Neg(a) | GraphNode::Call1(_, a) => ([a, x, x], 1),
+        GraphNode::Add(a, b)
+        | GraphNode::Sub(a, b)
+        | GraphNode::Mul(a, b)
+        | GraphNode::Div(a, b)
+        | GraphNode::Pow(a, b)
+        | GraphNode::Call2(_, a, b) => ([a, b, x], 2),
+        GraphNode::Select(c, p, n) => ([c, p, n], 3),
+        GraphNode::User { arity, args, .. } => {
+            ([args[0], args[1], x], usize::from(arity).clamp(1, 2))
+        }
+    }
 }
 
 /// The host functions the compiled code calls, declared in the module.
@@ -355,6 +375,7 @@ impl Imports {
             declare(f, &[types::F64, types::F64], true)?;
         }
         declare("powi", &[types::F64, types::I32], true)?;
+        declare("sin_cos", &[types::F64, ptr], false)?;
         declare(
             "user_call",
             &[
@@ -388,7 +409,6 @@ struct Lower<'a, 'b> {
     imports: &'a Imports,
     refs: HashMap<&'static str, FuncRef>,
     values: Vec<Option<Value>>,
-    vars: Vec<Option<Value>>,
     n: usize,
     slots: usize,
     function: &'static str,
@@ -400,6 +420,9 @@ struct Lower<'a, 'b> {
     /// Per (function id, argument node): the highest live order, then the
     /// stack slot all orders were written to by one `call_orders`.
     groups: HashMap<(usize, usize), Group>,
+    /// Argument nodes whose sin and cos are both live: one `sin_cos` call
+    /// into a stack slot (sin, cos), made on first use.
+    sin_cos: HashMap<usize, Option<ir::StackSlot>>,
 }
 
 enum Group {
@@ -413,6 +436,26 @@ impl Lower<'_, '_> {
             Some(v) => Ok(v),
             None => self.node(s),
         }
+    }
+
+    /// Lowers what `root` needs and is not lowered yet, operands first
+    /// (an explicit stack: deep graphs do not recurse).
+    fn demand(&mut self, root: Sym) -> Result<(), JitError> {
+        let mut stack = vec![(root, false)];
+        while let Some((s, expanded)) = stack.pop() {
+            if self.values[s.index()].is_some() {
+                continue;
+            }
+            if expanded {
+                self.node(s)?;
+                continue;
+            }
+            stack.push((s, true));
+            let node = self.g.node(s);
+            let (ch, k) = operands(s, &node);
+            stack.extend(ch[..k].iter().rev().map(|&c| (c, false)));
+        }
+        Ok(())
     }
 
     fn func(&mut self, name: &'static str) -> FuncRef {
@@ -463,9 +506,6 @@ impl Lower<'_, '_> {
             }
             .into());
         }
-        if let Some(v) = self.vars[slot] {
-            return Ok(v);
-        }
         let n = self.n;
         let load = |b: &mut FunctionBuilder, base: Value, i: usize| {
             b.ins()
@@ -477,12 +517,20 @@ impl Lower<'_, '_> {
             s if s <= 2 * n => load(&mut self.b, self.qd, s - n - 1),
             s => load(&mut self.b, self.qdd, s - 2 * n - 1),
         };
-        self.vars[slot] = Some(v);
         Ok(v)
     }
 
     /// Plans one `call_orders` per one-argument user function and argument.
     fn orders(&mut self, live: &[Option<Sym>]) {
+        let (mut sin, mut cos) = (HashSet::new(), HashSet::new());
+        for s in live.iter().flatten() {
+            match self.g.node(*s) {
+                GraphNode::Call1("sin", a) => sin.insert(a.index()),
+                GraphNode::Call1("cos", a) => cos.insert(a.index()),
+                _ => false,
+            };
+        }
+        self.sin_cos = sin.intersection(&cos).map(|&a| (a, None)).collect();
         for s in live.iter().flatten() {
             if let GraphNode::User {
                 id,
@@ -508,8 +556,11 @@ impl Lower<'_, '_> {
         }
         let g = self.g;
         let v = match g.node(s) {
-            GraphNode::Const(c) => self.konst(c),
-            GraphNode::Var(slot) => self.var(slot)?,
+            // Materialized at each use (an immediate or a load the
+            // instruction can take as its memory operand), never kept
+            // live across the function.
+            GraphNode::Const(c) => return Ok(self.konst(c)),
+            GraphNode::Var(slot) => return self.var(slot),
             GraphNode::Neg(a) => {
                 let a = self.value(a)?;
                 self.b.ins().fneg(a)
@@ -571,6 +622,12 @@ impl Lower<'_, '_> {
                             (FloatCC::GreaterThanOrEqual, one),
                             (FloatCC::LessThan, zero),
                         )
+                    }
+                    f @ ("sin" | "cos") if self.sin_cos.contains_key(&a.index()) => {
+                        let slot = self.sin_cos_slot(a.index(), x);
+                        let ptr = self.module.target_config().pointer_type();
+                        let offset = if f == "sin" { 0 } else { 8 };
+                        self.b.ins().stack_load(ptr, types::F64, slot, offset)
                     }
                     f => match F1.iter().find(|&&k| k == f) {
                         Some(&name) => self.call(name, &[x]),
@@ -636,6 +693,22 @@ impl Lower<'_, '_> {
         Ok(v)
     }
 
+    /// The stack slot holding (sin x, cos x) of the argument node `arg`.
+    fn sin_cos_slot(&mut self, arg: usize, x: Value) -> ir::StackSlot {
+        if let Some(Some(slot)) = self.sin_cos.get(&arg) {
+            return *slot;
+        }
+        let slot =
+            self.b
+                .create_sized_stack_slot(StackSlotData::new(StackSlotKind::ExplicitSlot, 16, 3));
+        let ptr = self.module.target_config().pointer_type();
+        let addr = self.b.ins().stack_addr(ptr, slot, 0);
+        let f = self.func("sin_cos");
+        self.b.ins().call(f, &[x, addr]);
+        self.sin_cos.insert(arg, Some(slot));
+        slot
+    }
+
     /// The stack slot holding orders 0..=max of user function `id` at the
     /// argument node `arg`, filled by one `call_orders` on first use.
     fn orders_slot(&mut self, id: usize, arg: usize, x: Value) -> Result<ir::StackSlot, JitError> {
@@ -662,32 +735,57 @@ impl Lower<'_, '_> {
     }
 }
 
-/// The host side of every import: std's functions, as the generated
-/// module calls them.
+/// The C library's functions that std's `f64` methods call (so the
+/// results are the generated module's, bit for bit), called directly.
+mod libm {
+    unsafe extern "C" {
+        pub safe fn sin(x: f64) -> f64;
+        pub safe fn cos(x: f64) -> f64;
+        pub safe fn tan(x: f64) -> f64;
+        pub safe fn asin(x: f64) -> f64;
+        pub safe fn acos(x: f64) -> f64;
+        pub safe fn atan(x: f64) -> f64;
+        pub safe fn sinh(x: f64) -> f64;
+        pub safe fn cosh(x: f64) -> f64;
+        pub safe fn tanh(x: f64) -> f64;
+        pub safe fn exp(x: f64) -> f64;
+        pub safe fn log(x: f64) -> f64;
+        pub safe fn log10(x: f64) -> f64;
+        pub safe fn atan2(y: f64, x: f64) -> f64;
+        pub safe fn hypot(x: f64, y: f64) -> f64;
+        pub safe fn pow(x: f64, y: f64) -> f64;
+    }
+}
+
+/// The host side of every import.
 fn symbols() -> Vec<(String, *const u8)> {
-    macro_rules! f1 {
-        ($($name:ident => $method:ident),* $(,)?) => {
-            vec![$({
-                extern "C" fn $name(x: f64) -> f64 {
-                    x.$method()
-                }
-                (symbol(stringify!($name)), $name as *const u8)
-            }),*]
-        };
-    }
-    let mut s = f1!(
-        sin => sin, cos => cos, tan => tan, asin => asin, acos => acos, atan => atan,
-        sinh => sinh, cosh => cosh, tanh => tanh, exp => exp, ln => ln, log10 => log10,
-    );
-    extern "C" fn atan2(y: f64, x: f64) -> f64 {
-        y.atan2(x)
-    }
-    extern "C" fn hypot(x: f64, y: f64) -> f64 {
-        x.hypot(y)
-    }
-    extern "C" fn powf(x: f64, y: f64) -> f64 {
-        x.powf(y)
-    }
+    type F1 = extern "C" fn(f64) -> f64;
+    type F2 = extern "C" fn(f64, f64) -> f64;
+    let one: [(&str, F1); 12] = [
+        ("sin", libm::sin),
+        ("cos", libm::cos),
+        ("tan", libm::tan),
+        ("asin", libm::asin),
+        ("acos", libm::acos),
+        ("atan", libm::atan),
+        ("sinh", libm::sinh),
+        ("cosh", libm::cosh),
+        ("tanh", libm::tanh),
+        ("exp", libm::exp),
+        ("ln", libm::log),
+        ("log10", libm::log10),
+    ];
+    let two: [(&str, F2); 3] = [
+        ("atan2", libm::atan2),
+        ("hypot", libm::hypot),
+        ("powf", libm::pow),
+    ];
+    let mut s: Vec<(String, *const u8)> = one
+        .iter()
+        .map(|&(name, f)| (symbol(name), f as *const u8))
+        .chain(two.iter().map(|&(name, f)| (symbol(name), f as *const u8)))
+        .collect();
+    /// `f64::powi` is an LLVM intrinsic (compiler-rt's `__powidf2`), not a C function.
     extern "C" fn powi(x: f64, e: i32) -> f64 {
         x.powi(e)
     }
@@ -712,11 +810,17 @@ fn symbols() -> Vec<(String, *const u8)> {
         let out = unsafe { std::slice::from_raw_parts_mut(out, count as usize) };
         user.call_orders(id as usize, x, out);
     }
+    /// Both at one argument, as the generated module's `sin_cos()` (which
+    /// LLVM turns into one C `sincos`).
+    extern "C" fn sin_cos(x: f64, out: *mut f64) {
+        let (s, c) = x.sin_cos();
+        // SAFETY: `out` is the compiled function's 16-byte stack slot.
+        unsafe { out.write(s) };
+        unsafe { out.add(1).write(c) };
+    }
     s.extend([
-        (symbol("atan2"), atan2 as *const u8),
-        (symbol("hypot"), hypot as *const u8),
-        (symbol("powf"), powf as *const u8),
         (symbol("powi"), powi as *const u8),
+        (symbol("sin_cos"), sin_cos as *const u8),
         (symbol("user_call"), user_call as *const u8),
         (symbol("user_orders"), user_orders as *const u8),
     ]);

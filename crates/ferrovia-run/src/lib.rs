@@ -5,6 +5,7 @@
 //! A run that stops midway (NaN, singular M, Ctrl-C, any error) keeps its
 //! CSV flushed and writes a summary saying where and why it stopped.
 
+mod native;
 pub mod plot;
 pub mod record;
 mod summary;
@@ -17,8 +18,11 @@ use std::time::Instant;
 use ferrovia_eom::{EquilibriumOptions, System};
 use ferrovia_model::Model;
 use ferrovia_model::scenario::{IntegratorKind, Scenario};
-use ferrovia_sim::{Dopri5, Dopri5Settings, EomProblem, Integrator, Rk4, Ros2, Ros2Sparse, Zhai};
+use ferrovia_sim::{
+    Dopri5, Dopri5Settings, EomProblem, Integrator, Rk4, Ros2, Ros2Sparse, SecondOrder, Zhai,
+};
 
+pub use native::{Backend, NativeProblem};
 pub use summary::{End, EndReason, Family, RunSummary};
 
 use record::{Channels, Recorder};
@@ -66,6 +70,8 @@ pub struct RunOptions {
     /// Sparse M and LU (Some(true)), dense (Some(false)), or chosen by size
     /// (None: sparse above [`SPARSE_ABOVE`] coordinates).
     pub sparse: Option<bool>,
+    /// Interpreted or compiled M and F (see [`Backend`]).
+    pub backend: Backend,
 }
 
 /// Models with more coordinates than this run on the sparse path by default:
@@ -150,10 +156,26 @@ pub fn run(model: &Model, sc: &Scenario, opts: &RunOptions) -> Result<RunSummary
     let started = Instant::now();
 
     let (q0, qd0) = initial_state(&system, sc)?;
-    let mut problem = if sparse {
-        EomProblem::sparse(&system)
-    } else {
-        EomProblem::new(&system)
+    let mut eom_problem;
+    let mut native_problem;
+    let problem: &mut dyn SecondOrder = match choose_backend(&system, kind, sparse, opts.backend)? {
+        Ok(native) => {
+            summary.backend = "compiled";
+            summary.compile_time_s = Some(native.compile_time_s());
+            native_problem = native;
+            &mut native_problem
+        }
+        Err(why) => {
+            if let Some(why) = why {
+                summary.notes.push(format!("interpreted back end: {why}"));
+            }
+            eom_problem = if sparse {
+                EomProblem::sparse(&system)
+            } else {
+                EomProblem::new(&system)
+            };
+            &mut eom_problem
+        }
     };
     let mut integ = integrator_for(kind, n, dt, sc);
     let mut out_ws = if sparse {
@@ -177,7 +199,7 @@ pub fn run(model: &Model, sc: &Scenario, opts: &RunOptions) -> Result<RunSummary
     };
 
     let end = (|| -> End {
-        if let Err(e) = integ.init(&mut problem, 0.0, &q0, &qd0, t_end) {
+        if let Err(e) = integ.init(problem, 0.0, &q0, &qd0, t_end) {
             return End::error(0.0, e.to_string());
         }
         if let Err(e) = sample(&system, &mut out_ws, &mut rec, 0.0, &q0, &qd0, sparse) {
@@ -206,7 +228,7 @@ pub fn run(model: &Model, sc: &Scenario, opts: &RunOptions) -> Result<RunSummary
                     message: format!("reached t_end = {t_end} s"),
                 };
             }
-            if let Err(e) = integ.step(&mut problem) {
+            if let Err(e) = integ.step(problem) {
                 let msg = e.to_string();
                 let reason = if msg.contains("singular") {
                     EndReason::Singular
@@ -304,6 +326,35 @@ pub fn run(model: &Model, sc: &Scenario, opts: &RunOptions) -> Result<RunSummary
     std::fs::write(&summary_path, text + "\n").map_err(|e| RunError::io(&summary_path, e))?;
     flushed?;
     Ok(summary)
+}
+
+/// The compiled problem (Ok(Ok)), or the interpreted one with the reason
+/// when `Auto` could not compile (Ok(Err(Some))); an error when
+/// `Compiled` was asked for and cannot be had.
+fn choose_backend<'a>(
+    system: &'a System,
+    kind: IntegratorKind,
+    sparse: bool,
+    backend: Backend,
+) -> Result<Result<NativeProblem<'a>, Option<String>>, RunError> {
+    let refused = if backend == Backend::Interpreted {
+        return Ok(Err(None));
+    } else if sparse {
+        Some("the compiled back end serves the dense path; this run is sparse (`--dense` or fewer coordinates)".to_string())
+    } else if kind == IntegratorKind::ImplicitSparse {
+        Some("implicit_sparse needs the sparse mass-matrix form, which only the interpreted back end gives".to_string())
+    } else {
+        None
+    };
+    let native = match refused {
+        Some(why) => Err(why),
+        None => NativeProblem::new(system),
+    };
+    match (native, backend) {
+        (Ok(p), _) => Ok(Ok(p)),
+        (Err(why), Backend::Compiled) => Err(RunError::Setup(format!("--backend compiled: {why}"))),
+        (Err(why), _) => Ok(Err(Some(why))),
+    }
 }
 
 /// Evaluates at an output state (element forces need the solved q'') and records it.

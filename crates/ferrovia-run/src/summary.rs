@@ -129,6 +129,11 @@ pub struct RunSummary {
     pub families: BTreeMap<String, Family>,
     /// Whether the run used the sparse M and LU.
     pub sparse: bool,
+    /// How M and F were evaluated while integrating: `compiled` (the
+    /// trace compiled to native code) or `interpreted`.
+    pub backend: &'static str,
+    /// Seconds the trace and its compilation took (compiled runs).
+    pub compile_time_s: Option<f64>,
     pub steps: usize,
     pub evaluations: usize,
     pub wall_time_s: f64,
@@ -212,6 +217,8 @@ impl RunSummary {
             extremes: BTreeMap::new(),
             families: BTreeMap::new(),
             sparse: false,
+            backend: "interpreted",
+            compile_time_s: None,
             steps: 0,
             evaluations: 0,
             wall_time_s: 0.0,

@@ -1,0 +1,122 @@
+//! The model's traced M and F compiled to native code (Cranelift) as the
+//! problem the integrators step: the interpreter's work done once at
+//! start-up instead of at every evaluation.
+
+use std::time::Instant;
+
+use ferrovia_codegen::CodegenInput;
+use ferrovia_codegen::jit::{self, Compiled};
+use ferrovia_eom::{DenseLu, EomError, System};
+use ferrovia_sim::{SecondOrder, SimError};
+
+/// How M and F are evaluated while integrating.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Backend {
+    /// Compiled when the model can be traced and runs dense, interpreted
+    /// otherwise (the reason goes to the summary's notes).
+    #[default]
+    Auto,
+    /// [`System::accelerations`] / the sparse path: every model.
+    Interpreted,
+    /// [`NativeProblem`]; refused for models that cannot be traced yet
+    /// (kinematic trees from URDF) and for the sparse path.
+    Compiled,
+}
+
+/// q'' = M^-1 F with M and F from the model's trace compiled to native
+/// code and a dense LU ([`DenseLu`]); nothing is allocated per evaluation.
+///
+/// Gives the same q'' as [`ferrovia_sim::EomProblem`] over the same
+/// [`System`] (to round-off: the same formulas, in another order), at
+/// the cost of a one-off compilation (milliseconds for a wagon).
+///
+/// ```
+/// use ferrovia_run::NativeProblem;
+/// use ferrovia_sim::SecondOrder;
+///
+/// let yaml = r#"
+/// version: 1
+/// name: oscillator
+/// coordinates: [z]
+/// bodies:
+///   - { name: mass, mass: 2.0, joint: { kind: map, z: z } }
+/// elements:
+///   - { name: spring, kind: spring_damper, first: mass, second: ground, stiffness: [0, 0, 800] }
+/// "#;
+/// let loaded = ferrovia_model::load_str("oscillator.yaml", yaml).map_err(|r| r.render()).unwrap();
+/// let (model, _) = ferrovia_model::compile(&loaded, &[]).map_err(|r| r.render()).unwrap();
+/// let system = ferrovia_eom::System::new(&model).unwrap();
+/// let mut problem = NativeProblem::new(&system).unwrap();
+/// let mut qdd = [0.0];
+/// problem.accelerations(0.0, &[0.01], &[0.0], &mut qdd).unwrap();
+/// // -k z / m - g with the model's default gravity along -z.
+/// assert!((qdd[0] - (-800.0 * 0.01 / 2.0 - 9.81)).abs() < 1e-12);
+/// ```
+#[derive(Debug)]
+pub struct NativeProblem<'a> {
+    system: &'a System,
+    code: Compiled,
+    m: Vec<f64>,
+    f: Vec<f64>,
+    lu: DenseLu,
+    compile_s: f64,
+}
+
+impl<'a> NativeProblem<'a> {
+    /// Traces `system` and compiles its M and F.
+    ///
+    /// # Errors
+    /// The reason the model cannot be traced (a tree model, an element
+    /// without a trace) or compiled, as a sentence.
+    pub fn new(system: &'a System) -> Result<Self, String> {
+        let started = Instant::now();
+        let trace = system
+            .trace()
+            .map_err(|e| format!("the model cannot be traced: {e}"))?;
+        let code = jit::compile(&CodegenInput::from(&trace)).map_err(|e| e.to_string())?;
+        let n = system.n();
+        Ok(NativeProblem {
+            system,
+            code,
+            m: vec![0.0; n * n],
+            f: vec![0.0; n],
+            lu: DenseLu::new(n),
+            compile_s: started.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// Seconds the trace and its compilation took.
+    pub fn compile_time_s(&self) -> f64 {
+        self.compile_s
+    }
+}
+
+impl SecondOrder for NativeProblem<'_> {
+    fn n(&self) -> usize {
+        self.code.n()
+    }
+
+    fn accelerations(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &mut [f64],
+    ) -> Result<(), SimError> {
+        let n = self.code.n();
+        if q.len() != n || qd.len() != n || qdd.len() != n {
+            return Err(SimError::Dimension {
+                expected: n,
+                got: q.len().min(qd.len()).min(qdd.len()),
+            });
+        }
+        self.code
+            .evaluate(t, q, qd, &mut self.m, &mut self.f, self.system.functions());
+        qdd.copy_from_slice(&self.f);
+        if self.lu.solve(&self.m, qdd) {
+            Ok(())
+        } else {
+            Err(EomError::Singular { t }.into())
+        }
+    }
+}
