@@ -10,6 +10,8 @@
 //! - `wagon_case_a_compiled/jit_evaluate`: the same trace compiled at run
 //!   time (`ferrovia_codegen::jit`, from the model loaded from YAML, no
 //!   Rust build step); M column-major.
+//! - `wagon_case_a_compiled/jit_accelerations`: the same plus
+//!   `ferrovia_eom::DenseLu` (what `ferrovia_run::NativeProblem` does).
 //! - `wagon_case_a_compiled/closed_form_evaluate`, `.../closed_form_accelerations`:
 //!   the closed form, as in case a.
 //!
@@ -114,6 +116,21 @@ fn bench(c: &mut Criterion) {
                 &ferrovia_expr::NoUserFunctions,
             );
             black_box((&mj, &fj));
+        })
+    });
+    let mut lu = ferrovia_eom::DenseLu::new(7);
+    group.bench_function("jit_accelerations", |b| {
+        b.iter(|| {
+            native.evaluate(
+                black_box(t),
+                black_box(&q),
+                black_box(&qd),
+                &mut mj,
+                &mut fj,
+                &ferrovia_expr::NoUserFunctions,
+            );
+            assert!(lu.solve(&mj, &mut fj));
+            black_box(&fj);
         })
     });
     group.bench_function("generated_evaluate", |b| {

@@ -7,9 +7,12 @@
 //! re-evaluation at every sample, the same CSV writer and number format and
 //! the same standstill rule.
 //!
-//! - `stop_braking_case_b/builder_run`: `ferrovia_run::run` (the compiled
-//!   model is given; `System::new`, the initial equilibrium, integration,
-//!   CSV, summary.json are timed).
+//! - `stop_braking_case_b/builder_run`: `ferrovia_run::run` as the command
+//!   line runs it (the compiled model is given; `System::new`, the initial
+//!   equilibrium, the trace and its compilation to native code by the
+//!   default back end, integration, CSV, summary.json are timed).
+//! - `stop_braking_case_b/builder_run_interpreted`: the same with
+//!   `--backend interpreted` (every evaluation by the interpreter).
 //! - `stop_braking_case_b/closed_form_run`: the hand loop.
 //!
 //! Before timing, both runs are made once and their stop distances
@@ -24,7 +27,7 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use ferrovia_model::Model;
 use ferrovia_model::scenario::{IntegratorKind, Scenario};
-use ferrovia_run::{RunOptions, run};
+use ferrovia_run::{Backend, RunOptions, run};
 
 #[path = "../../ferrovia-eom/benches/closed_form/wagon.rs"]
 #[allow(dead_code)]
@@ -49,15 +52,22 @@ fn out_dir(name: &str) -> PathBuf {
 }
 
 /// (stop time, stop distance) of the builder's run.
-fn builder_run(model: &Model, sc: &Scenario, dir: &Path) -> (f64, f64) {
+fn builder_run(model: &Model, sc: &Scenario, dir: &Path, backend: Backend) -> (f64, f64) {
     let opts = RunOptions {
         out_dir: dir.to_path_buf(),
         integrator: Some(IntegratorKind::Rk4),
         dt: Some(DT),
         plots: false,
+        backend,
         ..RunOptions::default()
     };
     let s = run(model, sc, &opts).expect("run completes");
+    let expected = if backend == Backend::Interpreted {
+        "interpreted"
+    } else {
+        "compiled"
+    };
+    assert_eq!(s.backend, expected, "back end of the run: {:?}", s.notes);
     (
         s.stop_time_s.expect("comes to a standstill"),
         s.stop_distance_m.expect("comes to a standstill"),
@@ -227,7 +237,12 @@ fn bench(c: &mut Criterion) {
     let (model, sc) = scenario();
     let wagon = Wagon::spec_a(0.0);
     let (dir_b, dir_c) = (out_dir("builder"), out_dir("closed-form"));
-    let (tb, db) = builder_run(&model, &sc, &dir_b);
+    let (tb, db) = builder_run(&model, &sc, &dir_b, Backend::Auto);
+    let (ti, di) = builder_run(&model, &sc, &dir_b, Backend::Interpreted);
+    assert!(
+        (di - db).abs() <= 1e-9 * db && (ti - tb).abs() <= 1e-9 * tb,
+        "the back ends stop apart: compiled {db} m at {tb} s, interpreted {di} m at {ti} s"
+    );
     let (tc, dc) = closed_form_run(&wagon, &sc, &dir_c);
     let rel = (db - dc).abs() / dc.abs();
     assert!(
@@ -253,7 +268,10 @@ fn bench(c: &mut Criterion) {
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(8));
     group.bench_function("builder_run", |b| {
-        b.iter(|| builder_run(&model, &sc, &dir_b))
+        b.iter(|| builder_run(&model, &sc, &dir_b, Backend::Auto))
+    });
+    group.bench_function("builder_run_interpreted", |b| {
+        b.iter(|| builder_run(&model, &sc, &dir_b, Backend::Interpreted))
     });
     group.bench_function("closed_form_run", |b| {
         b.iter(|| closed_form_run(&wagon, &sc, &dir_c))

@@ -22,10 +22,16 @@
 //! let normal = system.force(&ws, "contact1", "N").expect("reported");
 //! assert!(normal > 0.0);
 //! ```
+//!
+//! A solver that evaluates the same model millions of times can have its
+//! M and F compiled to native code once ([`codegen::jit`]; as a problem
+//! for the integrators, [`run::NativeProblem`]), five to seven times faster
+//! than the interpreter for the wagon.
 
+pub use ferrovia_codegen as codegen;
 pub use ferrovia_elements as elements;
 pub use ferrovia_eom::{
-    EomError, Equilibrium, EquilibriumMethod, EquilibriumOptions, System, Workspace,
+    DenseLu, EomError, Equilibrium, EquilibriumMethod, EquilibriumOptions, System, Workspace,
 };
 pub use ferrovia_expr as expr;
 pub use ferrovia_graph as graph;

@@ -1,7 +1,7 @@
 //! Case a: the wagon's M and F (and q'') by the generic builder against a
 //! hand-written closed form, by both back ends: interpreted
-//! (`crates/ferrovia-eom/benches/wagon.rs`) and generated code
-//! (`crates/ferrovia-codegen/benches/wagon_compiled.rs`).
+//! (`crates/ferrovia-eom/benches/wagon.rs`), generated code and the same
+//! trace compiled at run time (`crates/ferrovia-codegen/benches/wagon_compiled.rs`).
 
 use anyhow::Result;
 
@@ -68,6 +68,13 @@ fn rows_compiled(est: &Estimates) -> Result<Vec<Row>> {
             note: "generated code".into(),
         })
     };
+    let jit = |case: &str, id: &str, reference: &str| -> Result<Row> {
+        Ok(Row {
+            target: None,
+            note: "compiled at run time (Cranelift), reported".into(),
+            ..row(case, id, reference)?
+        })
+    };
     Ok(vec![
         row(
             "a: wagon M and F, generated (`ferrovia codegen`)",
@@ -77,6 +84,16 @@ fn rows_compiled(est: &Estimates) -> Result<Vec<Row>> {
         row(
             "a: wagon M, F and solve, generated + the closed form's 7x7 LU",
             "generated_accelerations",
+            "closed_form_accelerations",
+        )?,
+        jit(
+            "a: wagon M and F, compiled at run time (`--backend compiled`)",
+            "jit_evaluate",
+            "closed_form_evaluate",
+        )?,
+        jit(
+            "a: wagon M, F and solve, compiled at run time + `DenseLu`",
+            "jit_accelerations",
             "closed_form_accelerations",
         )?,
     ])

@@ -152,9 +152,9 @@ pub fn bench(root: &Path, run: bool) -> Result<ExitCode> {
     let text = format!(
         "# Benchmarks\n\n\
          Written by `cargo xtask bench` from criterion's medians \
-         (`<target>/criterion/<group>/<id>/new/estimates.json`). Case a runs three \
-         times and each median below is the fastest of the three runs' medians (the \
-         shared machine's load changes minute by minute); case b runs once.\n\n\
+         (`<target>/criterion/<group>/<id>/new/estimates.json`). Cases a and b run \
+         three times and each median below is the fastest of the three runs' medians \
+         (the shared machine's load changes minute by minute).\n\n\
          - machine: {}\n\
          - date: {}\n\
          - rustc: {}\n\n\
