@@ -2,56 +2,18 @@
 //! graph's own tape on random states: the generated code computes what
 //! was traced. And they are current: re-emitting gives the same text.
 
-use ferrovia_codegen::reference::{REFERENCES, REGENERATE, ReferenceUser, Traced, slots};
+mod common;
+
+use common::{assert_all_close, by_tape, close};
+use ferrovia_codegen::reference::{REFERENCES, REGENERATE, ReferenceUser};
 use ferrovia_codegen::{CodegenInput, Options, emit_rust};
-use ferrovia_expr::{NoUserFunctions, UserFunctions};
+use ferrovia_expr::NoUserFunctions;
 use proptest::prelude::*;
 
 #[path = "../generated/every_node.rs"]
 mod every_node;
 #[path = "../generated/user_functions.rs"]
 mod user_functions;
-
-/// Agreement to 1e-13 relative (1e-13 absolute near zero); NaN only with NaN.
-fn close(generated: f64, tape: f64) -> bool {
-    if generated.is_nan() || tape.is_nan() {
-        return generated.is_nan() && tape.is_nan();
-    }
-    if generated.is_infinite() || tape.is_infinite() {
-        return generated == tape;
-    }
-    (generated - tape).abs() <= 1e-13 * generated.abs().max(tape.abs()).max(1.0)
-}
-
-/// (M row-major ++ F, outputs) of a trace by its tape.
-fn by_tape(
-    tr: &Traced,
-    user: &dyn UserFunctions,
-    t: f64,
-    q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
-) -> (Vec<f64>, Vec<f64>) {
-    let vars = slots(t, q, qd, qdd);
-    let mut mf = tr.m.clone();
-    mf.extend_from_slice(&tr.f);
-    let run = |roots: &[ferrovia_expr::Sym]| {
-        let tape = tr.graph.tape(roots);
-        let mut buf = tape.buffer();
-        tape.eval(&vars, user, &mut buf);
-        (0..roots.len())
-            .map(|i| buf[tape.root(i)])
-            .collect::<Vec<f64>>()
-    };
-    (run(&mf), run(&tr.outputs))
-}
-
-fn assert_all_close(what: &str, generated: &[f64], tape: &[f64]) {
-    assert_eq!(generated.len(), tape.len(), "{what}");
-    for (i, (g, t)) in generated.iter().zip(tape).enumerate() {
-        assert!(close(*g, *t), "{what}[{i}]: generated {g:e}, tape {t:e}");
-    }
-}
 
 proptest! {
     #[test]

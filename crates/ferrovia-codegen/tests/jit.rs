@@ -11,50 +11,18 @@
 #[path = "../generated/two_axle_wagon.rs"]
 mod generated;
 
-#[path = "../../ferrovia-eom/benches/closed_form/wagon.rs"]
-#[allow(dead_code)]
-mod closed_form;
+mod common;
 
+use common::{
+    assert_all_close, assert_closed_form_qdd, assert_wagon_m_f, braking_state, by_tape, close,
+    near, spec_states, wagon,
+};
 use ferrovia_codegen::jit::{self, Compiled};
-use ferrovia_codegen::reference::{ReferenceUser, Traced, WAGON_ZETA_AMP, slots};
+use ferrovia_codegen::reference::{ReferenceUser, Traced, slots};
 use ferrovia_codegen::{CodegenError, CodegenInput};
 use ferrovia_eom::System;
 use ferrovia_expr::{NoUserFunctions, Scalar, Sym, UserFunctions, trace};
 use proptest::prelude::*;
-
-/// Agreement to 1e-13 relative (1e-13 absolute near zero); NaN only with NaN.
-fn close(native: f64, tape: f64) -> bool {
-    if native.is_nan() || tape.is_nan() {
-        return native.is_nan() && tape.is_nan();
-    }
-    if native.is_infinite() || tape.is_infinite() {
-        return native == tape;
-    }
-    (native - tape).abs() <= 1e-13 * native.abs().max(tape.abs()).max(1.0)
-}
-
-/// (M row-major ++ F, outputs) by the trace's tape.
-fn by_tape(
-    tr: &Traced,
-    user: &dyn UserFunctions,
-    t: f64,
-    q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
-) -> (Vec<f64>, Vec<f64>) {
-    let vars = slots(t, q, qd, qdd);
-    let mut mf = tr.m.clone();
-    mf.extend_from_slice(&tr.f);
-    let run = |roots: &[Sym]| {
-        let tape = tr.graph.tape(roots);
-        let mut buf = tape.buffer();
-        tape.eval(&vars, user, &mut buf);
-        (0..roots.len())
-            .map(|i| buf[tape.root(i)])
-            .collect::<Vec<f64>>()
-    };
-    (run(&mf), run(&tr.outputs))
-}
 
 /// (M row-major ++ F, outputs) by the compiled functions.
 fn by_native(
@@ -74,13 +42,6 @@ fn by_native(
     let mut mf: Vec<f64> = (0..n * n).map(|r| m[(r % n) * n + r / n]).collect();
     mf.extend_from_slice(&f);
     (mf, out)
-}
-
-fn assert_all_close(what: &str, native: &[f64], tape: &[f64]) {
-    assert_eq!(native.len(), tape.len(), "{what}");
-    for (i, (a, b)) in native.iter().zip(tape).enumerate() {
-        assert!(close(*a, *b), "{what}[{i}]: native {a:e}, tape {b:e}");
-    }
 }
 
 fn compiled(tr: &Traced) -> Compiled {
@@ -204,21 +165,6 @@ fn accelerations_in_m_and_f_are_refused() {
     );
 }
 
-fn wagon() -> System {
-    let path = std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../models/two-axle-wagon.yaml"
-    ));
-    let (model, _) = ferrovia_model::load_model(path, &[("zeta_amp".into(), WAGON_ZETA_AMP)])
-        .unwrap_or_else(|r| panic!("{}", r.render()));
-    System::new(&model).expect("system")
-}
-
-/// |a - b| <= tol (|a| + |b|) + floor.
-fn near(a: f64, b: f64, tol: f64, floor: f64) -> bool {
-    (a - b).abs() <= tol * (a.abs() + b.abs()) + floor
-}
-
 /// The compiled wagon against the interpreted builder (M, F, outputs) and
 /// q'' against the closed form.
 fn check_wagon(system: &System, native: &Compiled, t: f64, q: &[f64; 7], qd: &[f64; 7]) {
@@ -228,18 +174,8 @@ fn check_wagon(system: &System, native: &Compiled, t: f64, q: &[f64; 7], qd: &[f
         .expect("builder solves");
     let (mut m, mut f) = ([0.0; 49], [0.0; 7]);
     native.evaluate(t, q, qd, &mut m, &mut f, system.functions());
-    for i in 0..7 {
-        for j in 0..7 {
-            let (a, b) = (m[j * 7 + i], ws.m[(i, j)]);
-            assert!(near(a, b, 1e-13, 1e-9), "M[{i}][{j}] {a} vs {b}");
-        }
-        assert!(
-            near(f[i], ws.f[i], 1e-13, 3e-7),
-            "F[{i}] {} vs {}",
-            f[i],
-            ws.f[i]
-        );
-    }
+    let rows: [[f64; 7]; 7] = std::array::from_fn(|i| std::array::from_fn(|j| m[j * 7 + i]));
+    assert_wagon_m_f(&rows, &f, &ws);
     let qdd: Vec<f64> = ws.qdd.iter().copied().collect();
     let mut out = vec![0.0; native.outputs_len()];
     native.outputs(t, q, qd, &qdd, &mut out, system.functions());
@@ -252,46 +188,16 @@ fn check_wagon(system: &System, native: &Compiled, t: f64, q: &[f64; 7], qd: &[f
         assert!(near(*a, *b, 1e-12, 1e-6), "output {k}: {a} vs {b}");
     }
 
-    let wagon = closed_form::Wagon::spec_a(WAGON_ZETA_AMP);
-    let (mut mc, mut fc) = ([[0.0; 7]; 7], [0.0; 7]);
-    wagon.evaluate(t, q, qd, &mut mc, &mut fc);
-    assert!(
-        closed_form::solve7(&mut mc, &mut fc),
-        "closed form singular"
-    );
-    let mut rows: [[f64; 7]; 7] = std::array::from_fn(|i| std::array::from_fn(|j| m[j * 7 + i]));
-    assert!(
-        closed_form::solve7(&mut rows, &mut f),
-        "compiled M singular"
-    );
-    let norm = fc.iter().map(|v| v * v).sum::<f64>().sqrt();
-    for i in 0..7 {
-        assert!(
-            (f[i] - fc[i]).abs() <= 1e-9 * norm,
-            "q''[{i}]: compiled {} closed form {}",
-            f[i],
-            fc[i]
-        );
-    }
+    assert_closed_form_qdd(t, q, qd, rows, f);
 }
 
 #[test]
 fn compiled_wagon_at_the_spec_states() {
     let system = wagon();
     let native = jit::compile(&CodegenInput::from(&system.trace().expect("traces"))).expect("jit");
-    let s1_q = [1.3, 0.002, -0.001, 0.0005, -0.0003, 0.0, 0.0];
-    let s1_qd = [
-        27.78,
-        0.01,
-        -0.008,
-        0.012,
-        -0.005,
-        27.70 / 0.46,
-        27.70 / 0.455,
-    ];
-    let s0_qd = [27.78, 0.0, 0.0, 0.0, 0.0, 27.70 / 0.46, 27.70 / 0.455];
-    check_wagon(&system, &native, 5.0, &[0.0; 7], &s0_qd);
-    check_wagon(&system, &native, 5.0, &s1_q, &s1_qd);
+    for (t, q, qd) in spec_states() {
+        check_wagon(&system, &native, t, &q, &qd);
+    }
 }
 
 proptest! {
@@ -310,11 +216,7 @@ proptest! {
         let system = wagon();
         let native = jit::compile(&CodegenInput::from(&system.trace().expect("traces")))
             .expect("jit");
-        let (mut q, mut qd) = (q, qd);
-        q[0] = x;
-        qd[0] = v;
-        qd[5] = v / 0.46 * (1.0 + slip[0]);
-        qd[6] = v / 0.455 * (1.0 + slip[1]);
+        let (q, qd) = braking_state(q, qd, x, v, slip);
         check_wagon(&system, &native, t, &q, &qd);
 
         let (mut m, mut f) = ([[0.0; 7]; 7], [0.0; 7]);

@@ -13,32 +13,14 @@
 #[path = "../generated/two_axle_wagon.rs"]
 mod generated;
 
-#[path = "../../ferrovia-eom/benches/closed_form/wagon.rs"]
-#[allow(dead_code)]
-mod closed_form;
+mod common;
 
-use ferrovia_codegen::reference::WAGON_ZETA_AMP;
+use common::{assert_closed_form_qdd, assert_wagon_m_f, braking_state, near, spec_states, wagon};
 use ferrovia_eom::System;
 use proptest::prelude::*;
 
-fn system() -> System {
-    let path = std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../models/two-axle-wagon.yaml"
-    ));
-    let (model, _) = ferrovia_model::load_model(path, &[("zeta_amp".into(), WAGON_ZETA_AMP)])
-        .unwrap_or_else(|r| panic!("{}", r.render()));
-    System::new(&model).expect("system")
-}
-
-/// |a - b| <= tol (|a| + |b|) + floor.
-fn close(a: f64, b: f64, tol: f64, floor: f64) -> bool {
-    (a - b).abs() <= tol * (a.abs() + b.abs()) + floor
-}
-
 /// Generated M, F, q'' and outputs against the builder's; q'' against the
 /// closed form's.
-#[allow(clippy::needless_range_loop)] // rows and columns of two matrices
 fn check(system: &System, t: f64, q: &[f64; 7], qd: &[f64; 7]) {
     let mut ws = system.workspace();
     system
@@ -46,25 +28,7 @@ fn check(system: &System, t: f64, q: &[f64; 7], qd: &[f64; 7]) {
         .expect("builder solves");
     let (mut m, mut f) = ([[0.0; 7]; 7], [0.0; 7]);
     generated::evaluate(t, q, qd, &mut m, &mut f);
-    // F balances weights of ~2.5e5 N against preloads: round-off is
-    // relative to that scale, not to a small F.
-    let f_scale = 1e-12 * 3e5;
-    for i in 0..7 {
-        for j in 0..7 {
-            assert!(
-                close(m[i][j], ws.m[(i, j)], 1e-13, 1e-9),
-                "M[{i}][{j}] {} vs {}",
-                m[i][j],
-                ws.m[(i, j)]
-            );
-        }
-        assert!(
-            close(f[i], ws.f[i], 1e-13, f_scale),
-            "F[{i}] {} vs {}",
-            f[i],
-            ws.f[i]
-        );
-    }
+    assert_wagon_m_f(&m, &f, &ws);
     let mut out = [0.0; generated::K];
     let qdd: [f64; 7] = std::array::from_fn(|i| ws.qdd[i]);
     generated::outputs(t, q, qd, &qdd, &mut out);
@@ -73,7 +37,7 @@ fn check(system: &System, t: f64, q: &[f64; 7], qd: &[f64; 7]) {
         for (quantity, value) in quantities {
             assert_eq!(generated::OUTPUTS[k], (name, quantity));
             assert!(
-                close(out[k], value, 1e-12, 1e-6),
+                near(out[k], value, 1e-12, 1e-6),
                 "{name}.{quantity}: {} vs {value}",
                 out[k]
             );
@@ -82,48 +46,22 @@ fn check(system: &System, t: f64, q: &[f64; 7], qd: &[f64; 7]) {
     }
     assert_eq!(k, generated::K);
 
-    let wagon = closed_form::Wagon::spec_a(WAGON_ZETA_AMP);
-    let (mut mc, mut fc) = ([[0.0; 7]; 7], [0.0; 7]);
-    wagon.evaluate(t, q, qd, &mut mc, &mut fc);
-    assert!(
-        closed_form::solve7(&mut mc, &mut fc),
-        "closed form singular"
-    );
-    assert!(closed_form::solve7(&mut m, &mut f), "generated M singular");
-    let norm = fc.iter().map(|v| v * v).sum::<f64>().sqrt();
-    for i in 0..7 {
-        assert!(
-            (f[i] - fc[i]).abs() <= 1e-9 * norm,
-            "q''[{i}]: generated {} closed form {}",
-            f[i],
-            fc[i]
-        );
-    }
+    assert_closed_form_qdd(t, q, qd, m, f);
 }
 
 #[test]
 fn the_module_is_the_wagon_of_the_model() {
-    let system = system();
+    let system = wagon();
     assert_eq!(generated::N, system.n());
     assert_eq!(generated::COORDINATES.as_slice(), system.coordinates());
 }
 
 #[test]
 fn generated_wagon_at_the_spec_states() {
-    let system = system();
-    let s1_q = [1.3, 0.002, -0.001, 0.0005, -0.0003, 0.0, 0.0];
-    let s1_qd = [
-        27.78,
-        0.01,
-        -0.008,
-        0.012,
-        -0.005,
-        27.70 / 0.46,
-        27.70 / 0.455,
-    ];
-    let s0_qd = [27.78, 0.0, 0.0, 0.0, 0.0, 27.70 / 0.46, 27.70 / 0.455];
-    check(&system, 5.0, &[0.0; 7], &s0_qd);
-    check(&system, 5.0, &s1_q, &s1_qd);
+    let system = wagon();
+    for (t, q, qd) in spec_states() {
+        check(&system, t, &q, &qd);
+    }
 }
 
 proptest! {
@@ -140,13 +78,8 @@ proptest! {
         slip in prop::array::uniform2(-0.3f64..0.3),
         t in 0.0f64..30.0,
     ) {
-        let system = system();
-        let mut q = q;
-        let mut qd = qd;
-        q[0] = x;
-        qd[0] = v;
-        qd[5] = v / 0.46 * (1.0 + slip[0]);
-        qd[6] = v / 0.455 * (1.0 + slip[1]);
+        let system = wagon();
+        let (q, qd) = braking_state(q, qd, x, v, slip);
         check(&system, t, &q, &qd);
     }
 }
