@@ -101,6 +101,12 @@ impl std::fmt::Debug for Compiled {
     }
 }
 
+// SAFETY: `&Compiled` only calls the finalized, immutable machine code
+// (`evaluate`, `outputs`), which keeps no state between calls; `module`
+// (not Sync: a RefCell of symbols) is touched only by `drop`, through
+// `&mut`. So one compiled model can serve the threads of a parallel study.
+unsafe impl Sync for Compiled {}
+
 impl Drop for Compiled {
     fn drop(&mut self) {
         if let Some(m) = self.module.take() {

@@ -80,6 +80,43 @@ proptest! {
     }
 }
 
+/// One compiled model evaluated from several threads at once gives each
+/// thread the single-threaded result.
+#[test]
+fn one_compiled_model_serves_many_threads() {
+    fn send_sync<T: Send + Sync>(_: &T) {}
+    let tr = ferrovia_codegen::reference::every_node();
+    let native = compiled(&tr);
+    send_sync(&native);
+    let state = |k: usize| {
+        let x = k as f64 * 0.1;
+        ([x, 0.3 - x, 0.2 * x], [0.1, x, -x], [1.0, 2.0, x])
+    };
+    let alone: Vec<_> = (0..8)
+        .map(|k| {
+            let (q, qd, qdd) = state(k);
+            by_native(&native, &NoUserFunctions, 1.0, &q, &qd, &qdd)
+        })
+        .collect();
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..8)
+            .map(|k| {
+                let native = &native;
+                s.spawn(move || {
+                    let (q, qd, qdd) = state(k);
+                    (0..200)
+                        .map(|_| by_native(native, &NoUserFunctions, 1.0, &q, &qd, &qdd))
+                        .last()
+                })
+            })
+            .collect();
+        for (k, h) in handles.into_iter().enumerate() {
+            let r = h.join().expect("thread").expect("ran");
+            assert_eq!(format!("{r:?}"), format!("{:?}", alone[k]), "thread {k}");
+        }
+    });
+}
+
 #[test]
 fn the_select_branch_with_a_nan_literal_is_taken_by_both() {
     let tr = ferrovia_codegen::reference::every_node();

@@ -68,9 +68,22 @@ fn rows(dir: &Path) -> Vec<Vec<f64>> {
 /// The stop-braking run on the uneven track, with RK4 and with the
 /// adaptive Dormand-Prince: both back ends give one time series (the same
 /// formulas evaluated in another order: round-off only) and one stop.
+/// The track is a sampled random profile, which the compiled code calls
+/// back into (`Functions::call_orders`) at every evaluation.
 #[test]
 fn compiled_and_interpreted_runs_agree() {
     let (model, sc) = scenario("models/two-axle-wagon.yaml", &[], Some("stop-braking"));
+    // compile_scenario has put the scenario's functions into the model.
+    let system = ferrovia_eom::System::new(&model).expect("system");
+    let code = ferrovia_codegen::emit_rust(
+        &ferrovia_codegen::CodegenInput::from(&system.trace().expect("traces")),
+        &ferrovia_codegen::Options::default(),
+    )
+    .expect("emits");
+    assert!(
+        code.contains("user.call_orders("),
+        "the profile is a user function"
+    );
     for (integrator, t_end) in [
         (IntegratorKind::Rk4, None),
         (IntegratorKind::Dopri5, Some(6.0)),

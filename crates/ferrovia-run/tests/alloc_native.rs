@@ -1,0 +1,120 @@
+//! The compiled back end's hot path allocates nothing: after
+//! `NativeProblem::new` and the integrator's init, RK4 and DOPRI5 steps of
+//! the wagon over the compiled M and F, and the compiled code's own
+//! evaluate and outputs, count no allocation (a counting global allocator,
+//! armed per thread).
+
+use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
+use std::cell::Cell;
+
+use ferrovia_codegen::CodegenInput;
+use ferrovia_run::NativeProblem;
+use ferrovia_sim::{Dopri5, Dopri5Settings, Integrator, Rk4};
+
+struct Counting;
+
+thread_local! {
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+fn note() {
+    let _ = ARMED.try_with(|armed| {
+        if armed.get() {
+            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+        }
+    });
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note();
+        unsafe { SystemAlloc.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note();
+        unsafe { SystemAlloc.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note();
+        unsafe { SystemAlloc.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { SystemAlloc.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by `f` on this thread.
+fn allocations(f: impl FnOnce()) -> usize {
+    COUNT.with(|c| c.set(0));
+    ARMED.with(|a| a.set(true));
+    f();
+    ARMED.with(|a| a.set(false));
+    COUNT.with(|c| c.get())
+}
+
+fn wagon() -> ferrovia_eom::System {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/two-axle-wagon.yaml");
+    let (model, _) =
+        ferrovia_model::load_model(&path, &[]).unwrap_or_else(|r| panic!("{}", r.render()));
+    ferrovia_eom::System::new(&model).expect("system")
+}
+
+/// A braking state at speed (the block force acts from t = 0).
+fn state() -> ([f64; 7], [f64; 7]) {
+    let v = 27.78;
+    ([0.0; 7], [v, 0.0, 0.0, 0.0, 0.0, v / 0.46, v / 0.455])
+}
+
+#[test]
+fn steps_over_the_compiled_wagon_allocate_nothing() {
+    let system = wagon();
+    let (q0, qd0) = state();
+    let mut integrators: [Box<dyn Integrator>; 2] = [
+        Box::new(Rk4::new(7, 5e-4)),
+        Box::new(Dopri5::new(7, Dopri5Settings::tolerances(1e-8, 1e-10))),
+    ];
+    for integrator in &mut integrators {
+        let mut problem = NativeProblem::new(&system).expect("compiles");
+        integrator
+            .init(&mut problem, 0.0, &q0, &qd0, f64::INFINITY)
+            .expect("init");
+        let (mut q, mut qd) = ([0.0; 7], [0.0; 7]);
+        let count = allocations(|| {
+            for _ in 0..200 {
+                integrator.step(&mut problem).expect("step");
+                integrator.interpolate(integrator.t(), &mut q, &mut qd);
+            }
+        });
+        assert!(integrator.t() > 0.0);
+        assert_eq!(
+            count,
+            0,
+            "{}: {count} allocations in 200 steps",
+            integrator.name()
+        );
+    }
+}
+
+#[test]
+fn compiled_evaluate_and_outputs_allocate_nothing() {
+    let system = wagon();
+    let trace = system.trace().expect("traces");
+    let code = ferrovia_codegen::jit::compile(&CodegenInput::from(&trace)).expect("compiles");
+    let (q, qd) = state();
+    let (mut m, mut f, mut out) = ([0.0; 49], [0.0; 7], vec![0.0; code.outputs_len()]);
+    let qdd = [0.1; 7];
+    let count = allocations(|| {
+        for k in 0..100 {
+            let t = k as f64 * 0.01;
+            code.evaluate(t, &q, &qd, &mut m, &mut f, system.functions());
+            code.outputs(t, &q, &qd, &qdd, &mut out, system.functions());
+        }
+    });
+    assert!(f.iter().all(|v| v.is_finite()) && out.iter().all(|v| v.is_finite()));
+    assert_eq!(count, 0, "{count} allocations in 100 evaluations");
+}
