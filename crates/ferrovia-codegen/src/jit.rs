@@ -25,7 +25,7 @@ use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{FuncId, Linkage, Module, default_libcall_names};
 use ferrovia_expr::{GraphNode, Sym, UserFunctions};
 
-use crate::emit::{MAX_POWI, reach};
+use crate::emit::MAX_POWI;
 use crate::{CodegenError, CodegenInput};
 
 /// Why a trace could not be compiled.
@@ -57,6 +57,8 @@ type Compiled7 = unsafe extern "C" fn(
 );
 
 /// M, F and the element outputs of a traced model as native functions.
+/// [`compile`] takes a dense trace (M column-major), [`compile_sparse`] a
+/// sparse one (M's stored entries).
 ///
 /// ```
 /// use ferrovia_codegen::{CodegenInput, jit};
@@ -86,9 +88,12 @@ type Compiled7 = unsafe extern "C" fn(
 pub struct Compiled {
     /// Owns the executable memory the function pointers point into.
     module: Option<JITModule>,
-    evaluate: Compiled7,
-    outputs: Compiled7,
+    /// M and F, a few rows per function (see [`ROWS_PER_FUNCTION`]).
+    evaluate: Vec<Compiled7>,
+    outputs: Vec<Compiled7>,
     n: usize,
+    /// Entries of M written (n * n dense, the stored entries sparse).
+    m_len: usize,
     k: usize,
 }
 
@@ -128,11 +133,18 @@ impl Compiled {
         self.k
     }
 
-    /// M (column-major, n x n: the layout LU solvers take) and F at
-    /// (t, q, q'); every entry is written, nothing is allocated.
+    /// Entries of M that [`Compiled::evaluate`] writes: n * n ([`compile`])
+    /// or the stored entries ([`compile_sparse`]).
+    pub fn m_len(&self) -> usize {
+        self.m_len
+    }
+
+    /// M and F at (t, q, q'): M column-major, n x n (the layout LU solvers
+    /// take) from [`compile`], the CSR values of the pattern from
+    /// [`compile_sparse`]. Every entry is written, nothing is allocated.
     ///
     /// # Panics
-    /// If a slice's length does not match n (n * n for `m`).
+    /// If a slice's length does not match n ([`Compiled::m_len`] for `m`).
     pub fn evaluate(
         &self,
         t: f64,
@@ -144,23 +156,26 @@ impl Compiled {
     ) {
         let n = self.n;
         assert!(
-            q.len() == n && qd.len() == n && m.len() == n * n && f.len() == n,
+            q.len() == n && qd.len() == n && m.len() == self.m_len && f.len() == n,
             "Compiled::evaluate: q, q', F need {n} entries and M {}",
-            n * n
+            self.m_len
         );
         let user: *const &dyn UserFunctions = &user;
-        // SAFETY: the function reads q[..n], q'[..n] and writes m[..n*n],
-        // f[..n] (checked above); it reads no q''; `user` outlives the call.
-        unsafe {
-            (self.evaluate)(
-                q.as_ptr(),
-                t,
-                qd.as_ptr(),
-                std::ptr::null(),
-                m.as_mut_ptr(),
-                f.as_mut_ptr(),
-                user.cast(),
-            )
+        for part in &self.evaluate {
+            // SAFETY: the functions read q[..n], q'[..n] and write within
+            // m[..m_len], f[..n] (checked above); they read no q''; `user`
+            // outlives the call.
+            unsafe {
+                part(
+                    q.as_ptr(),
+                    t,
+                    qd.as_ptr(),
+                    std::ptr::null(),
+                    m.as_mut_ptr(),
+                    f.as_mut_ptr(),
+                    user.cast(),
+                )
+            }
         }
     }
 
@@ -184,23 +199,26 @@ impl Compiled {
             self.k
         );
         let user: *const &dyn UserFunctions = &user;
-        // SAFETY: reads q, q', q'' [..n], writes out[..k] (checked above).
-        unsafe {
-            (self.outputs)(
-                q.as_ptr(),
-                t,
-                qd.as_ptr(),
-                qdd.as_ptr(),
-                out.as_mut_ptr(),
-                std::ptr::null_mut(),
-                user.cast(),
-            )
+        for part in &self.outputs {
+            // SAFETY: reads q, q', q'' [..n], writes within out[..k]
+            // (checked above).
+            unsafe {
+                part(
+                    q.as_ptr(),
+                    t,
+                    qd.as_ptr(),
+                    qdd.as_ptr(),
+                    out.as_mut_ptr(),
+                    std::ptr::null_mut(),
+                    user.cast(),
+                )
+            }
         }
     }
 }
 
-/// Compiles M, F (into one function) and the element outputs (another)
-/// for the host processor. Takes a few milliseconds for a wagon.
+/// Compiles M, F and the element outputs for the host processor; M is
+/// written column-major. Takes a few milliseconds for a wagon.
 ///
 /// # Errors
 /// [`JitError::Trace`] for an inconsistent trace (the checks of
@@ -210,13 +228,76 @@ pub fn compile(input: &CodegenInput) -> Result<Compiled, JitError> {
     crate::emit::check_len("coordinates", input.coordinates.len(), n)?;
     crate::emit::check_len("M", input.m.len(), n * n)?;
     crate::emit::check_len("F", input.f.len(), n)?;
+    // Row r of the trace's row-major M: entries r*n..(r+1)*n.
+    let m_rows: Vec<usize> = (0..=n).map(|r| r * n).collect();
+    build(
+        input.graph,
+        n,
+        input.m,
+        &m_rows,
+        |k| (k % n) * n + k / n,
+        input.f,
+        input.outputs,
+    )
+}
 
+/// Compiles M and F of a sparse trace (the model's stored entries of M, in
+/// the CSR order of its pattern, which [`Compiled::evaluate`] then writes
+/// in that order); no element outputs. Large models are compiled in many
+/// small functions of a few rows each, which keeps compilation linear in
+/// the model's size.
+///
+/// # Errors
+/// As [`compile`].
+pub fn compile_sparse(trace: &ferrovia_eom::SparseTrace) -> Result<Compiled, JitError> {
+    let n = trace.n;
+    crate::emit::check_len("F", trace.f.len(), n)?;
+    crate::emit::check_len("row starts of M", trace.indptr.len(), n + 1)?;
+    crate::emit::check_len("M", trace.m.len(), trace.indptr[n])?;
+    build(
+        &trace.graph,
+        n,
+        &trace.m,
+        &trace.indptr,
+        |k| k,
+        &trace.f,
+        &[],
+    )
+}
+
+/// Rows of M (with the same rows of F) per compiled function: enough for
+/// a vehicle, few enough that a function stays small for the register
+/// allocator.
+const ROWS_PER_FUNCTION: usize = 64;
+
+/// Outputs per compiled function.
+const OUTPUTS_PER_FUNCTION: usize = 512;
+
+/// One module: M's entries `m` (row r is `m[rows[r]..rows[r + 1]]`, entry
+/// k stored at `m_index(k)` of the first buffer), F into the second.
+fn build(
+    graph: &ferrovia_expr::Graph,
+    n: usize,
+    m: &[Sym],
+    rows: &[usize],
+    m_index: impl Fn(usize) -> usize,
+    f: &[Sym],
+    outputs: &[Sym],
+) -> Result<Compiled, JitError> {
     let mut flags = settings::builder();
     flags.set("opt_level", "speed").map_err(cranelift)?;
     flags
         .set("use_colocated_libcalls", "false")
         .map_err(cranelift)?;
     flags.set("is_pic", "false").map_err(cranelift)?;
+    // The IR verifier costs a third of the compile time; debug builds (the
+    // tests) keep it.
+    let verify = if cfg!(debug_assertions) {
+        "true"
+    } else {
+        "false"
+    };
+    flags.set("enable_verifier", verify).map_err(cranelift)?;
     let isa = cranelift_native::builder()
         .map_err(cranelift)?
         .finish(settings::Flags::new(flags))
@@ -227,33 +308,60 @@ pub fn compile(input: &CodegenInput) -> Result<Compiled, JitError> {
     }
     let mut module = JITModule::new(jb);
 
-    // M column-major into the first buffer, F into the second.
-    let mut mf: Vec<(Sym, u8, usize)> = Vec::with_capacity(n * n + n);
-    for (r, &s) in input.m.iter().enumerate() {
-        mf.push((s, 0, (r % n) * n + r / n));
+    let mut ids = Vec::new();
+    for (c, first) in (0..n.max(1)).step_by(ROWS_PER_FUNCTION).enumerate() {
+        let last = (first + ROWS_PER_FUNCTION).min(n);
+        let mut roots: Vec<(Sym, u8, usize)> = (rows[first]..rows[last])
+            .map(|k| (m[k], 0, m_index(k)))
+            .collect();
+        roots.extend((first..last).map(|i| (f[i], 1, i)));
+        let name = format!("evaluate_{c}");
+        ids.push(define(
+            &mut module,
+            graph,
+            n,
+            &name,
+            "evaluate",
+            2 * n + 1,
+            &roots,
+        )?);
     }
-    mf.extend(input.f.iter().enumerate().map(|(i, &s)| (s, 1, i)));
-    let outs: Vec<(Sym, u8, usize)> = input
-        .outputs
-        .iter()
-        .enumerate()
-        .map(|(i, &s)| (s, 0, i))
-        .collect();
-    let evaluate = define(&mut module, input, "evaluate", 2 * n + 1, &mf)?;
-    let outputs = define(&mut module, input, "outputs", 3 * n + 1, &outs)?;
+    let mut out_ids = Vec::new();
+    for (c, chunk) in outputs.chunks(OUTPUTS_PER_FUNCTION).enumerate() {
+        let base = c * OUTPUTS_PER_FUNCTION;
+        let roots: Vec<(Sym, u8, usize)> = chunk
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| (s, 0, base + i))
+            .collect();
+        let name = format!("outputs_{c}");
+        out_ids.push(define(
+            &mut module,
+            graph,
+            n,
+            &name,
+            "outputs",
+            3 * n + 1,
+            &roots,
+        )?);
+    }
     module.finalize_definitions().map_err(cranelift)?;
-    let ptr = |id: FuncId| -> Compiled7 {
-        let code = module.get_finalized_function(id);
+    let ptr = |id: &FuncId| -> Compiled7 {
+        let code = module.get_finalized_function(*id);
         // SAFETY: `define` gave the function exactly this signature.
         unsafe { std::mem::transmute::<*const u8, Compiled7>(code) }
     };
-    let (evaluate, outputs) = (ptr(evaluate), ptr(outputs));
+    let (evaluate, outputs_fns) = (
+        ids.iter().map(ptr).collect(),
+        out_ids.iter().map(ptr).collect(),
+    );
     Ok(Compiled {
         module: Some(module),
         evaluate,
-        outputs,
+        outputs: outputs_fns,
         n,
-        k: input.outputs.len(),
+        m_len: m.len(),
+        k: outputs.len(),
     })
 }
 
@@ -261,8 +369,10 @@ pub fn compile(input: &CodegenInput) -> Result<Compiled, JitError> {
 /// variable slots below `slots`.
 fn define(
     module: &mut JITModule,
-    input: &CodegenInput,
-    name: &'static str,
+    graph: &ferrovia_expr::Graph,
+    n: usize,
+    name: &str,
+    function: &'static str,
     slots: usize,
     roots: &[(Sym, u8, usize)],
 ) -> Result<FuncId, JitError> {
@@ -287,15 +397,15 @@ fn define(
         b.seal_block(entry);
         let p = b.block_params(entry).to_vec();
         let mut lower = Lower {
-            g: input.graph,
+            g: graph,
             b,
             module,
             imports: &imports,
             refs: HashMap::new(),
-            values: vec![None; input.graph.len()],
-            n: input.n,
+            values: HashMap::new(),
+            n,
             slots,
-            function: name,
+            function,
             q: p[0],
             t: p[1],
             qd: p[2],
@@ -305,8 +415,7 @@ fn define(
             sin_cos: HashMap::new(),
         };
         let syms: Vec<Sym> = roots.iter().map(|r| r.0).collect();
-        let live = reach(input.graph, &syms);
-        lower.orders(&live);
+        lower.orders(&needed(graph, &syms));
         // Each root's operands right before it, and the root stored at
         // once: short live ranges, few spills around the calls (which
         // clobber every vector register).
@@ -327,6 +436,24 @@ fn define(
     module.define_function(id, &mut ctx).map_err(cranelift)?;
     module.clear_context(&mut ctx);
     Ok(id)
+}
+
+/// The nodes `roots` need (in no particular order). Work and memory in
+/// the size of what is needed, not of the graph: a large model's graph is
+/// compiled in many small functions.
+fn needed(g: &ferrovia_expr::Graph, roots: &[Sym]) -> Vec<Sym> {
+    let mut seen = HashSet::new();
+    let mut out = Vec::new();
+    let mut stack = roots.to_vec();
+    while let Some(s) = stack.pop() {
+        if seen.insert(s.index()) {
+            out.push(s);
+            let node = g.node(s);
+            let (ch, k) = operands(s, &node);
+            stack.extend_from_slice(&ch[..k]);
+        }
+    }
+    out
 }
 
 /// The operands of node `x` (user functions: their arity); the unused
@@ -414,7 +541,7 @@ struct Lower<'a, 'b> {
     module: &'a mut JITModule,
     imports: &'a Imports,
     refs: HashMap<&'static str, FuncRef>,
-    values: Vec<Option<Value>>,
+    values: HashMap<usize, Value>,
     n: usize,
     slots: usize,
     function: &'static str,
@@ -438,8 +565,8 @@ enum Group {
 
 impl Lower<'_, '_> {
     fn value(&mut self, s: Sym) -> Result<Value, JitError> {
-        match self.values[s.index()] {
-            Some(v) => Ok(v),
+        match self.values.get(&s.index()) {
+            Some(&v) => Ok(v),
             None => self.node(s),
         }
     }
@@ -449,7 +576,7 @@ impl Lower<'_, '_> {
     fn demand(&mut self, root: Sym) -> Result<(), JitError> {
         let mut stack = vec![(root, false)];
         while let Some((s, expanded)) = stack.pop() {
-            if self.values[s.index()].is_some() {
+            if self.values.contains_key(&s.index()) {
                 continue;
             }
             if expanded {
@@ -527,9 +654,9 @@ impl Lower<'_, '_> {
     }
 
     /// Plans one `call_orders` per one-argument user function and argument.
-    fn orders(&mut self, live: &[Option<Sym>]) {
+    fn orders(&mut self, live: &[Sym]) {
         let (mut sin, mut cos) = (HashSet::new(), HashSet::new());
-        for s in live.iter().flatten() {
+        for s in live {
             match self.g.node(*s) {
                 GraphNode::Call1("sin", a) => sin.insert(a.index()),
                 GraphNode::Call1("cos", a) => cos.insert(a.index()),
@@ -537,7 +664,7 @@ impl Lower<'_, '_> {
             };
         }
         self.sin_cos = sin.intersection(&cos).map(|&a| (a, None)).collect();
-        for s in live.iter().flatten() {
+        for s in live {
             if let GraphNode::User {
                 id,
                 order,
@@ -557,7 +684,7 @@ impl Lower<'_, '_> {
     }
 
     fn node(&mut self, s: Sym) -> Result<Value, JitError> {
-        if let Some(v) = self.values[s.index()] {
+        if let Some(&v) = self.values.get(&s.index()) {
             return Ok(v);
         }
         let g = self.g;
@@ -695,7 +822,7 @@ impl Lower<'_, '_> {
                 self.call("user_call", &[user, id, order, arity, a0, a1])
             }
         };
-        self.values[s.index()] = Some(v);
+        self.values.insert(s.index(), v);
         Ok(v)
     }
 

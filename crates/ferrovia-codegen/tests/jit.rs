@@ -268,3 +268,56 @@ proptest! {
         }
     }
 }
+
+fn train(n_wagons: usize) -> System {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/freight-train.yaml");
+    let (model, _) = ferrovia_model::load_model(&path, &[("n_wagons".into(), n_wagons as f64)])
+        .unwrap_or_else(|r| panic!("{}", r.render()));
+    System::new(&model).expect("system")
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// The sparse trace of a 12-wagon train (more rows than one compiled
+    /// function takes, so M and F come from several) against the
+    /// interpreter's `evaluate_sparse`: couplers in their slack, drawn and
+    /// buffing (wagon offsets up to 0.1 m), braking at any time.
+    #[test]
+    fn sparse_compiled_train_equals_evaluate_sparse(
+        offsets in prop::collection::vec(-0.1f64..0.1, 12),
+        speeds in prop::collection::vec(-0.5f64..0.5, 12),
+        small in prop::collection::vec(-1e-3f64..1e-3, 84),
+        t in 0.0f64..20.0,
+    ) {
+        let system = train(12);
+        let n = system.n();
+        prop_assert_eq!(n, 84);
+        let native = jit::compile_sparse(&system.trace_sparse().expect("traces")).expect("jit");
+        prop_assert_eq!(native.m_len(), system.nnz());
+        let (mut q, mut qd) = (small.clone(), small.iter().map(|v| v * 10.0).collect::<Vec<_>>());
+        for (i, c) in system.coordinates().iter().enumerate() {
+            let w: usize = c[5..c.find('.').unwrap_or(6)].parse().unwrap_or(1);
+            match &c[c.find('.').map_or(0, |k| k + 1)..] {
+                "x" => {
+                    q[i] = offsets[w - 1];
+                    qd[i] = 20.0 + speeds[w - 1];
+                }
+                "phik1" => qd[i] = 20.0 / 0.46,
+                "phik2" => qd[i] = 20.0 / 0.455,
+                _ => {}
+            }
+        }
+        let mut ws = system.sparse_workspace();
+        system.evaluate_sparse(&mut ws, t, &q, &qd).expect("evaluates");
+        let (mut m, mut f) = (vec![0.0; native.m_len()], vec![0.0; n]);
+        native.evaluate(t, &q, &qd, &mut m, &mut f, system.functions());
+        for (k, (a, b)) in m.iter().zip(ws.m_sparse.data()).enumerate() {
+            prop_assert!(near(*a, *b, 1e-13, 1e-9), "M slot {}: {} vs {}", k, a, b);
+        }
+        for (i, (a, b)) in f.iter().zip(ws.f.iter()).enumerate() {
+            prop_assert!(near(*a, *b, 1e-13, 3e-7), "F[{}]: {} vs {}", i, a, b);
+        }
+    }
+}

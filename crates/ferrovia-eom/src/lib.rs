@@ -18,7 +18,7 @@ mod tree;
 pub use dense::DenseLu;
 pub use equilibrium::{Equilibrium, EquilibriumMethod, EquilibriumOptions};
 pub use system::{System, Workspace};
-pub use trace::Trace;
+pub use trace::{SparseTrace, Trace};
 
 /// Why a model cannot be compiled or evaluated.
 #[derive(Debug, thiserror::Error)]

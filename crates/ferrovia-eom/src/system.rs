@@ -157,7 +157,7 @@ pub struct System {
     /// Dense copy of the constant part (column-major), kept only up to
     /// [`DENSE_CONST_MAX`] coordinates so a large sparse model stays linear in memory.
     m_const: Option<DMatrix<f64>>,
-    m_const_csr: Vec<f64>,
+    pub(crate) m_const_csr: Vec<f64>,
     /// Symbolic sparse LU (column ordering, elimination structure) of M^T:
     /// the CSR arrays of M read as CSC. Built once with the pattern, so a
     /// sparse solve only refactors numerically.
@@ -613,6 +613,12 @@ impl System {
 
     pub fn model(&self) -> &Model {
         &self.model
+    }
+
+    /// The sparsity pattern of M (CSR, built once): the structure of
+    /// [`Workspace::m_sparse`] and of [`System::trace_sparse`]'s M.
+    pub fn pattern(&self) -> &CsMat<f64> {
+        &self.pattern
     }
 
     /// The model's functions (profiles, tables, friction laws): what code

@@ -131,14 +131,17 @@ impl System {
     /// assert!((buf[tape.root(0)] - (-2.0 * 9.81 - 800.0 * z)).abs() < 1e-12);
     /// ```
     pub fn trace(&self) -> Result<Trace, EomError> {
-        if self.is_tree() {
-            return Err(EomError::Model(
-                "models of tree bodies (URDF joints) cannot be traced for code generation yet"
-                    .into(),
-            ));
-        }
+        self.refuse_tree()?;
         let n = self.n();
-        let (result, graph) = ferrovia_expr::trace(|| self.record());
+        let (result, graph) = ferrovia_expr::trace(|| {
+            let mut m: Vec<Sym> = self
+                .constant_mass_row_major()
+                .into_iter()
+                .map(Sym::c)
+                .collect();
+            let fo = self.record(&mut RowMajorSink { m: &mut m, n });
+            fo.map(|(f, outputs)| (m, f, outputs))
+        });
         let (m, f, outputs) = result.map_err(|e| EomError::Model(e.to_string()))?;
         let output_names = self
             .elements()
@@ -161,25 +164,101 @@ impl System {
         })
     }
 
-    /// Inside the trace: the generic evaluation over variables.
-    #[allow(clippy::type_complexity)]
-    fn record(&self) -> Result<(Vec<Sym>, Vec<Sym>, Vec<Sym>), Untraceable> {
+    /// Records M as the values of the system's sparse pattern (the CSR
+    /// order of [`crate::Workspace::m_sparse`]), F and the element outputs:
+    /// the trace of a model too large for a dense n x n list of entries (a
+    /// train of 1000 wagons: 7000 coordinates, 49 million entries dense,
+    /// 41 000 stored). The same evaluation as [`System::trace`].
+    ///
+    /// ```
+    /// let yaml = r#"
+    /// version: 1
+    /// name: two masses
+    /// coordinates: [z1, z2]
+    /// bodies:
+    ///   - { name: a, mass: 2.0, joint: { kind: map, z: z1 } }
+    ///   - { name: b, mass: 3.0, joint: { kind: map, z: z2 } }
+    /// elements:
+    ///   - { name: spring, kind: spring_damper, first: a, second: b, stiffness: [0, 0, 800] }
+    /// "#;
+    /// let loaded = ferrovia_model::load_str("two.yaml", yaml).map_err(|r| r.render()).unwrap();
+    /// let (model, _) = ferrovia_model::compile(&loaded, &[]).map_err(|r| r.render()).unwrap();
+    /// let system = ferrovia_eom::System::new(&model).unwrap();
+    /// let trace = system.trace_sparse().unwrap();
+    /// // M is diagonal: two stored entries, the masses.
+    /// assert_eq!(trace.m.len(), system.nnz());
+    /// assert_eq!(trace.graph.constant(trace.m[0]), Some(2.0));
+    /// assert_eq!(trace.graph.constant(trace.m[1]), Some(3.0));
+    /// ```
+    pub fn trace_sparse(&self) -> Result<SparseTrace, EomError> {
+        self.refuse_tree()?;
+        let (result, graph) = ferrovia_expr::trace(|| {
+            let mut m: Vec<Sym> = self.m_const_csr.iter().map(|&c| Sym::c(c)).collect();
+            let fo = self.record(&mut SlotSink { m: &mut m });
+            fo.map(|(f, outputs)| (m, f, outputs))
+        });
+        let (m, f, outputs) = result.map_err(|e| EomError::Model(e.to_string()))?;
+        Ok(SparseTrace {
+            graph,
+            n: self.n(),
+            indptr: self.pattern().indptr().raw_storage().to_vec(),
+            m,
+            f,
+            outputs,
+        })
+    }
+
+    fn refuse_tree(&self) -> Result<(), EomError> {
+        if self.is_tree() {
+            return Err(EomError::Model(
+                "models of tree bodies (URDF joints) cannot be traced for code generation yet"
+                    .into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Inside the trace: the generic evaluation over variables, M into
+    /// `sink` (which holds its constant part); F and the outputs returned.
+    fn record(
+        &self,
+        sink: &mut impl crate::system::MatrixSink<Sym>,
+    ) -> Result<(Vec<Sym>, Vec<Sym>), Untraceable> {
         let n = self.n();
         let q: Vec<Sym> = (0..n).map(Sym::var).collect();
         let t = Sym::var(n);
         let qd: Vec<Sym> = (0..n).map(|i| Sym::var(n + 1 + i)).collect();
         let qdd: Vec<Sym> = (0..n).map(|i| Sym::var(2 * n + 1 + i)).collect();
         let mut b = self.owned_buffers::<Sym>();
-        let mut m: Vec<Sym> = self
-            .constant_mass_row_major()
-            .into_iter()
-            .map(Sym::c)
-            .collect();
-        let sink = &mut RowMajorSink { m: &mut m, n };
         self.evaluate_into(&mut b.borrow(), t, &q, &qd, sink)?;
         let f = b.f.clone();
         self.finish_reaction_outputs(&b.n0, &b.g, &qdd, &mut b.outputs)?;
-        Ok((m, f, b.outputs))
+        Ok((f, b.outputs))
+    }
+}
+
+/// M, F and the element outputs of a model with M as the values of its
+/// sparse pattern ([`System::trace_sparse`]). Variable slots as [`Trace`]'s.
+#[derive(Debug, Clone)]
+pub struct SparseTrace {
+    pub graph: Graph,
+    pub n: usize,
+    /// M's stored entries in the CSR order of the system's pattern: row i
+    /// is `m[indptr[i]..indptr[i + 1]]`.
+    pub m: Vec<Sym>,
+    pub indptr: Vec<usize>,
+    pub f: Vec<Sym>,
+    /// Every element output ([`System::forces`] order).
+    pub outputs: Vec<Sym>,
+}
+
+/// CSR values of recorded M, by slot.
+struct SlotSink<'a> {
+    m: &'a mut [Sym],
+}
+impl crate::system::MatrixSink<Sym> for SlotSink<'_> {
+    fn add(&mut self, slot: usize, _i: usize, _j: usize, v: Sym) {
+        self.m[slot] += v;
     }
 }
 

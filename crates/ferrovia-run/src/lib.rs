@@ -337,18 +337,14 @@ fn choose_backend<'a>(
     sparse: bool,
     backend: Backend,
 ) -> Result<Result<NativeProblem<'a>, Option<String>>, RunError> {
-    let refused = if backend == Backend::Interpreted {
+    let native = if backend == Backend::Interpreted {
         return Ok(Err(None));
-    } else if sparse {
-        Some("the compiled back end serves the dense path; this run is sparse (`--dense` or fewer coordinates)".to_string())
     } else if kind == IntegratorKind::ImplicitSparse {
-        Some("implicit_sparse needs the sparse mass-matrix form, which only the interpreted back end gives".to_string())
+        Err("implicit_sparse needs the sparse mass-matrix form, which only the interpreted back end gives".to_string())
+    } else if sparse {
+        NativeProblem::sparse(system)
     } else {
-        None
-    };
-    let native = match refused {
-        Some(why) => Err(why),
-        None => NativeProblem::new(system),
+        NativeProblem::new(system)
     };
     match (native, backend) {
         (Ok(p), _) => Ok(Ok(p)),

@@ -6,20 +6,20 @@ use std::time::Instant;
 
 use ferrovia_codegen::CodegenInput;
 use ferrovia_codegen::jit::{self, Compiled};
-use ferrovia_eom::{DenseLu, EomError, System};
+use ferrovia_eom::{DenseLu, EomError, System, Workspace};
 use ferrovia_sim::{SecondOrder, SimError};
 
 /// How M and F are evaluated while integrating.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Backend {
-    /// Compiled when the model can be traced and runs dense, interpreted
-    /// otherwise (the reason goes to the summary's notes).
+    /// Compiled when the model can be traced, interpreted otherwise (the
+    /// reason goes to the summary's notes).
     #[default]
     Auto,
     /// [`System::accelerations`] / the sparse path: every model.
     Interpreted,
     /// [`NativeProblem`]; refused for models that cannot be traced yet
-    /// (kinematic trees from URDF) and for the sparse path.
+    /// (kinematic trees from URDF) and for `implicit_sparse`.
     Compiled,
 }
 
@@ -56,10 +56,21 @@ pub enum Backend {
 pub struct NativeProblem<'a> {
     system: &'a System,
     code: Compiled,
-    m: Vec<f64>,
-    f: Vec<f64>,
-    lu: DenseLu,
+    solver: Solver,
     compile_s: f64,
+}
+
+#[derive(Debug)]
+enum Solver {
+    /// M column-major and F, solved by a dense LU.
+    Dense {
+        m: Vec<f64>,
+        f: Vec<f64>,
+        lu: DenseLu,
+    },
+    /// M's stored entries and F written into a sparse workspace, solved by
+    /// [`System::solve_sparse`] (its symbolic factorization, built once).
+    Sparse(Box<Workspace>),
 }
 
 impl<'a> NativeProblem<'a> {
@@ -70,17 +81,36 @@ impl<'a> NativeProblem<'a> {
     /// without a trace) or compiled, as a sentence.
     pub fn new(system: &'a System) -> Result<Self, String> {
         let started = Instant::now();
-        let trace = system
-            .trace()
-            .map_err(|e| format!("the model cannot be traced: {e}"))?;
+        let trace = system.trace().map_err(untraceable)?;
         let code = jit::compile(&CodegenInput::from(&trace)).map_err(|e| e.to_string())?;
         let n = system.n();
-        Ok(NativeProblem {
-            system,
-            code,
+        let solver = Solver::Dense {
             m: vec![0.0; n * n],
             f: vec![0.0; n],
             lu: DenseLu::new(n),
+        };
+        Ok(NativeProblem {
+            system,
+            code,
+            solver,
+            compile_s: started.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// As [`NativeProblem::new`] with M sparse: the model's stored entries
+    /// compiled ([`System::trace_sparse`], [`jit::compile_sparse`]) and
+    /// solved by the sparse LU, for large models (a train of wagons).
+    ///
+    /// # Errors
+    /// As [`NativeProblem::new`].
+    pub fn sparse(system: &'a System) -> Result<Self, String> {
+        let started = Instant::now();
+        let trace = system.trace_sparse().map_err(untraceable)?;
+        let code = jit::compile_sparse(&trace).map_err(|e| e.to_string())?;
+        Ok(NativeProblem {
+            system,
+            code,
+            solver: Solver::Sparse(Box::new(system.sparse_workspace())),
             compile_s: started.elapsed().as_secs_f64(),
         })
     }
@@ -110,13 +140,27 @@ impl SecondOrder for NativeProblem<'_> {
                 got: q.len().min(qd.len()).min(qdd.len()),
             });
         }
-        self.code
-            .evaluate(t, q, qd, &mut self.m, &mut self.f, self.system.functions());
-        qdd.copy_from_slice(&self.f);
-        if self.lu.solve(&self.m, qdd) {
-            Ok(())
-        } else {
-            Err(EomError::Singular { t }.into())
+        let user = self.system.functions();
+        match &mut self.solver {
+            Solver::Dense { m, f, lu } => {
+                self.code.evaluate(t, q, qd, m, f, user);
+                qdd.copy_from_slice(f);
+                if !lu.solve(m, qdd) {
+                    return Err(EomError::Singular { t }.into());
+                }
+            }
+            Solver::Sparse(ws) => {
+                ws.t = t;
+                let m = ws.m_sparse.data_mut();
+                self.code.evaluate(t, q, qd, m, ws.f.as_mut_slice(), user);
+                self.system.solve_sparse(ws)?;
+                qdd.copy_from_slice(ws.qdd.as_slice());
+            }
         }
+        Ok(())
     }
+}
+
+fn untraceable(e: EomError) -> String {
+    format!("the model cannot be traced: {e}")
 }

@@ -100,6 +100,39 @@ fn steps_over_the_compiled_wagon_allocate_nothing() {
     }
 }
 
+/// The sparse compiled problem (a 3-wagon train): the compiled M and F
+/// into the sparse workspace, then `solve_sparse`, which allocates nothing
+/// once faer has sized its buffers (the first solve).
+#[test]
+fn steps_over_the_compiled_sparse_train_allocate_nothing() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/freight-train.yaml");
+    let (model, _) = ferrovia_model::load_model(&path, &[("n_wagons".into(), 3.0)])
+        .unwrap_or_else(|r| panic!("{}", r.render()));
+    let system = ferrovia_eom::System::new(&model).expect("system");
+    let n = system.n();
+    let mut qd0 = vec![0.0; n];
+    for (i, c) in system.coordinates().iter().enumerate() {
+        qd0[i] = match c.rsplit('.').next() {
+            Some("x") => 20.0,
+            Some("phik1") => 20.0 / 0.46,
+            Some("phik2") => 20.0 / 0.455,
+            _ => 0.0,
+        };
+    }
+    let mut problem = NativeProblem::sparse(&system).expect("compiles");
+    let mut rk4 = Rk4::new(n, 5e-4);
+    rk4.init(&mut problem, 0.0, &vec![0.0; n], &qd0, f64::INFINITY)
+        .expect("init");
+    rk4.step(&mut problem).expect("warm-up step");
+    let count = allocations(|| {
+        for _ in 0..100 {
+            rk4.step(&mut problem).expect("step");
+        }
+    });
+    assert_eq!(count, 0, "{count} allocations in 100 steps");
+}
+
 #[test]
 fn compiled_evaluate_and_outputs_allocate_nothing() {
     let system = wagon();

@@ -124,6 +124,47 @@ fn compiled_and_interpreted_runs_agree() {
     }
 }
 
+/// The 10-wagon train (70 coordinates: the sparse path) stepped over its
+/// compiled sparse M and F gives the interpreter's time series.
+#[test]
+fn compiled_and_interpreted_sparse_train_runs_agree() {
+    let (model, sc) = scenario("models/freight-train.yaml", &[], None);
+    let t_end = Some(1.0);
+    let (a, da) = run_with(
+        &model,
+        &sc,
+        Backend::Interpreted,
+        IntegratorKind::Rk4,
+        t_end,
+        "train",
+    )
+    .expect("interpreted run");
+    let (b, db) = run_with(
+        &model,
+        &sc,
+        Backend::Auto,
+        IntegratorKind::Rk4,
+        t_end,
+        "train-c",
+    )
+    .expect("compiled run");
+    assert!(a.sparse && b.sparse, "the train runs sparse");
+    assert_eq!((a.backend, b.backend), ("interpreted", "compiled"));
+    assert_eq!((a.end.reason, a.steps), (b.end.reason, b.steps));
+    let (ra, rb) = (rows(&da), rows(&db));
+    assert_eq!(ra.len(), rb.len());
+    assert!(ra.len() > 100, "{} rows", ra.len());
+    for (k, (x, y)) in ra.iter().zip(&rb).enumerate() {
+        for (j, (u, v)) in x.iter().zip(y).enumerate() {
+            let scale = ra.iter().map(|r| r[j].abs()).fold(0.0, f64::max).max(1e-12);
+            assert!(
+                (u - v).abs() <= 1e-7 * scale,
+                "row {k}, column {j}: {u} vs {v}"
+            );
+        }
+    }
+}
+
 #[test]
 fn auto_compiles_dense_traceable_models_and_says_why_it_does_not() {
     let (model, sc) = scenario("models/two-axle-wagon.yaml", &[], Some("stop-braking"));
