@@ -2,14 +2,16 @@
 //! code at run time with Cranelift: a model loaded from YAML evaluates M
 //! and F without an interpreter and without a Rust build step.
 //!
-//! Every live node of the trace becomes one SSA value, in the graph's
-//! topological order; the semantics are the emitter's (division by a
-//! constant as a product by its reciprocal, integer constant powers as
-//! `powi`, NaN-propagating `min`/`max`/`select`, `sign` 0 at 0). The
-//! transcendental built-ins and user functions are calls into Rust
-//! (`f64::tanh` and the like, [`UserFunctions`]), so results are those of
-//! the generated module to the last bit in everything but the order of
-//! operations Cranelift keeps as written.
+//! Every node the outputs need becomes one SSA value, lowered just before
+//! the first output that needs it (short live ranges); constants and
+//! variables are materialized at each use. The semantics are the
+//! emitter's (division by a constant as a product by its reciprocal,
+//! integer constant powers as `powi`, NaN-propagating `min`/`max`/`select`,
+//! `sign` 0 at 0, sin and cos of one argument as one `sin_cos`). The
+//! transcendental built-ins call the C library's functions that std's
+//! `f64` methods call, and user functions call back into
+//! [`UserFunctions`]; so M and F are the generated module's, bit for bit
+//! (asserted in the tests).
 
 use std::collections::{HashMap, HashSet};
 use std::ffi::c_void;
@@ -25,7 +27,7 @@ use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{FuncId, Linkage, Module, default_libcall_names};
 use ferrovia_expr::{GraphNode, Sym, UserFunctions};
 
-use crate::emit::MAX_POWI;
+use crate::emit::{MAX_POWI, operands};
 use crate::{CodegenError, CodegenInput};
 
 /// Why a trace could not be compiled.
@@ -454,25 +456,6 @@ fn needed(g: &ferrovia_expr::Graph, roots: &[Sym]) -> Vec<Sym> {
         }
     }
     out
-}
-
-/// The operands of node `x` (user functions: their arity); the unused
-/// entries are `x` itself.
-fn operands(x: Sym, node: &GraphNode) -> ([Sym; 3], usize) {
-    match *node {
-        GraphNode::Const(_) | GraphNode::Var(_) => ([x; 3], 0),
-        GraphNode::Neg(a) | GraphNode::Call1(_, a) => ([a, x, x], 1),
-        GraphNode::Add(a, b)
-        | GraphNode::Sub(a, b)
-        | GraphNode::Mul(a, b)
-        | GraphNode::Div(a, b)
-        | GraphNode::Pow(a, b)
-        | GraphNode::Call2(_, a, b) => ([a, b, x], 2),
-        GraphNode::Select(c, p, n) => ([c, p, n], 3),
-        GraphNode::User { arity, args, .. } => {
-            ([args[0], args[1], x], usize::from(arity).clamp(1, 2))
-        }
-    }
 }
 
 /// The host functions the compiled code calls, declared in the module.
