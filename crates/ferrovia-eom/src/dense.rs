@@ -161,7 +161,7 @@ fn lu_solve_small(a: &mut [f64], n: usize, b: &mut [f64]) {
 
 #[cfg(test)]
 mod tests {
-    use super::{DenseLu, lu_solve_small};
+    use super::{Blocks, DenseLu, lu_solve_small};
 
     /// Against x known in advance, on matrices that need row exchanges
     /// (zero and tiny leading entries) and on a non-symmetric one.
@@ -206,6 +206,87 @@ mod tests {
         assert!(b.iter().any(|v| !v.is_finite()));
     }
 
+    /// CSR arrays of a dense row-major matrix's non-zeros.
+    fn csr(n: usize, a: &[f64]) -> (Vec<usize>, Vec<usize>, Vec<f64>) {
+        let (mut indptr, mut indices, mut values) = (vec![0], Vec::new(), Vec::new());
+        for i in 0..n {
+            for j in 0..n {
+                if a[i * n + j] != 0.0 {
+                    indices.push(j);
+                    values.push(a[i * n + j]);
+                }
+            }
+            indptr.push(indices.len());
+        }
+        (indptr, indices, values)
+    }
+
+    /// Three interleaved blocks (coordinates {0, 3, 5}, {1, 4}, {2}), one
+    /// non-symmetric with a structural zero and a zero leading pivot:
+    /// found, and solved to x known in advance.
+    #[test]
+    fn interleaved_blocks_are_found_and_solved() {
+        let n = 6;
+        let mut a = vec![0.0; n * n];
+        let mut set = |i: usize, j: usize, v: f64| a[i * n + j] = v;
+        // Block {0, 3, 5}: a[0][0] = 0 needs a row exchange.
+        set(0, 3, 2.0);
+        set(0, 5, 1.0);
+        set(3, 0, 1.0);
+        set(3, 3, 4.0);
+        set(5, 0, -1.0);
+        set(5, 3, 0.5);
+        set(5, 5, 3.0);
+        // Block {1, 4}, non-symmetric.
+        set(1, 1, 2.0);
+        set(1, 4, 1.0);
+        set(4, 1, -3.0);
+        set(4, 4, 5.0);
+        set(2, 2, 7.0);
+        let x: Vec<f64> = (0..n).map(|i| 1.0 + 0.5 * i as f64).collect();
+        let f: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|j| a[i * n + j] * x[j]).sum())
+            .collect();
+        let (indptr, indices, values) = csr(n, &a);
+        let blocks = Blocks::of_pattern(n, &indptr, &indices).expect("small blocks");
+        assert_eq!(blocks.len(), 3);
+        let (mut sa, mut sb) = blocks.scratch();
+        let mut sol = vec![0.0; n];
+        assert!(blocks.solve(&values, &f, &mut sol, (&mut sa, &mut sb)));
+        for i in 0..n {
+            assert!(
+                (sol[i] - x[i]).abs() < 1e-12,
+                "x[{i}] = {} expected {}",
+                sol[i],
+                x[i]
+            );
+        }
+        // A singular block is reported.
+        let mut singular = values.clone();
+        let k = indices[indptr[4]..]
+            .iter()
+            .position(|&j| j == 1)
+            .expect("entry (4, 1)");
+        singular[indptr[4] + k] = 10.0; // row 4 = [10, 5] = 5 x row 1 within the block
+        assert!(!blocks.solve(&singular, &f, &mut sol, (&mut sa, &mut sb)));
+    }
+
+    #[test]
+    fn a_block_larger_than_the_small_lu_takes_the_general_path() {
+        // A tridiagonal 20 x 20 matrix: one connected block of 20.
+        let n = 20;
+        let mut a = vec![0.0; n * n];
+        for i in 0..n {
+            a[i * n + i] = 4.0;
+            if i + 1 < n {
+                a[i * n + i + 1] = 1.0;
+                a[(i + 1) * n + i] = 1.0;
+            }
+        }
+        let (indptr, indices, _) = csr(n, &a);
+        assert!(Blocks::of_pattern(n, &indptr, &indices).is_none());
+    }
+
     /// The faer path (n > 16) against x known in advance, and its
     /// singular check.
     #[test]
@@ -238,5 +319,133 @@ mod tests {
         let mut singular = a.clone();
         singular[n..2 * n].copy_from_slice(&a[..n]);
         assert!(!lu.solve(&singular, &mut vec![1.0; n]));
+    }
+}
+
+/// A sparse M that is block diagonal after a symmetric permutation: the
+/// connected components of the graph of its stored entries (a train's
+/// wagons, which only force elements couple). When every block is small,
+/// M q'' = F is solved block by block with [`lu_solve_small`], instead of
+/// a general sparse LU whose bookkeeping costs more than the arithmetic of
+/// 7 x 7 blocks.
+#[derive(Debug, Clone)]
+pub(crate) struct Blocks {
+    /// Coordinates of each block, concatenated; block k is
+    /// `coords[starts[k]..starts[k + 1]]`.
+    coords: Vec<u32>,
+    starts: Vec<u32>,
+    /// For each block, its s x s entries column-major, concatenated: the
+    /// CSR slot of each, or `NONE` for a structural zero.
+    gather: Vec<u32>,
+    /// Largest block size.
+    largest: usize,
+}
+
+const NONE: u32 = u32::MAX;
+
+impl Blocks {
+    /// The blocks of the CSR pattern (`indptr`, `indices`), or None when
+    /// one of them has more than [`SMALL_LU`] coordinates.
+    pub(crate) fn of_pattern(n: usize, indptr: &[usize], indices: &[usize]) -> Option<Blocks> {
+        // Union-find over the entries (i, j).
+        let mut parent: Vec<usize> = (0..n).collect();
+        fn root(parent: &mut [usize], mut i: usize) -> usize {
+            while parent[i] != i {
+                parent[i] = parent[parent[i]];
+                i = parent[i];
+            }
+            i
+        }
+        for i in 0..n {
+            for &j in &indices[indptr[i]..indptr[i + 1]] {
+                let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                if a != b {
+                    parent[a.max(b)] = a.min(b);
+                }
+            }
+        }
+        let mut members: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+        for i in 0..n {
+            let r = root(&mut parent, i);
+            members.entry(r).or_default().push(i);
+        }
+        let largest = members.values().map(Vec::len).max().unwrap_or(0);
+        if largest > SMALL_LU {
+            return None;
+        }
+        let (mut coords, mut starts, mut gather) = (Vec::new(), vec![0u32], Vec::new());
+        for block in members.values() {
+            for &j in block {
+                for &i in block {
+                    let row = &indices[indptr[i]..indptr[i + 1]];
+                    let slot = row.binary_search(&j).ok().map(|k| (indptr[i] + k) as u32);
+                    gather.push(slot.unwrap_or(NONE));
+                }
+            }
+            coords.extend(block.iter().map(|&i| i as u32));
+            starts.push(coords.len() as u32);
+        }
+        Some(Blocks {
+            coords,
+            starts,
+            gather,
+            largest,
+        })
+    }
+
+    /// Scratch a solve needs: (largest^2, largest).
+    pub(crate) fn scratch(&self) -> (Vec<f64>, Vec<f64>) {
+        (
+            vec![0.0; self.largest * self.largest],
+            vec![0.0; self.largest],
+        )
+    }
+
+    /// Solves M x = f block by block: `values` are M's CSR values, `x`
+    /// receives the solution. False if a block is singular (as
+    /// [`DenseLu::solve`] judges) or x is not finite.
+    pub(crate) fn solve(
+        &self,
+        values: &[f64],
+        f: &[f64],
+        x: &mut [f64],
+        (a, b): (&mut [f64], &mut [f64]),
+    ) -> bool {
+        let mut g = 0;
+        for k in 0..self.starts.len() - 1 {
+            let cs = &self.coords[self.starts[k] as usize..self.starts[k + 1] as usize];
+            let s = cs.len();
+            let (a, b) = (&mut a[..s * s], &mut b[..s]);
+            for (e, &slot) in a.iter_mut().zip(&self.gather[g..g + s * s]) {
+                *e = if slot == NONE {
+                    0.0
+                } else {
+                    values[slot as usize]
+                };
+            }
+            g += s * s;
+            for (bi, &c) in b.iter_mut().zip(cs) {
+                *bi = f[c as usize];
+            }
+            lu_solve_small(a, s, b);
+            let diag = |i: usize| a[i * s + i].abs();
+            let max_piv = (0..s).map(diag).fold(0.0, f64::max);
+            let min_piv = (0..s).map(diag).fold(f64::INFINITY, f64::min);
+            // A NaN pivot counts as singular too.
+            let well_conditioned = min_piv > 1e-14 * max_piv;
+            if !well_conditioned {
+                return false;
+            }
+            for (&bi, &c) in b.iter().zip(cs) {
+                x[c as usize] = bi;
+            }
+        }
+        x.iter().all(|v| v.is_finite())
+    }
+
+    /// Number of blocks.
+    #[cfg(test)]
+    pub(crate) fn len(&self) -> usize {
+        self.starts.len() - 1
     }
 }

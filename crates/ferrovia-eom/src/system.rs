@@ -24,7 +24,7 @@ use nalgebra::{DMatrix, DVector};
 use sprs::{CsMat, TriMat};
 
 use crate::EomError;
-use crate::dense::DenseLu;
+use crate::dense::{Blocks, DenseLu};
 use crate::kinematics::{Bodies, BodyKinematics};
 use crate::schedule::{BLOCK_BODIES, Block, ElementInfo, Schedule};
 use crate::trace::{EvalScalar, OwnedBuffers};
@@ -162,6 +162,9 @@ pub struct System {
     /// the CSR arrays of M read as CSC. Built once with the pattern, so a
     /// sparse solve only refactors numerically.
     sp_symbolic: SymbolicLu<usize>,
+    /// M's independent diagonal blocks, when all are small: the sparse
+    /// solve then runs block by block (a train: one block per wagon).
+    blocks: Option<Blocks>,
     /// Models of tree bodies take the recursive path (`tree.rs`) in every public method.
     tree: Option<crate::tree::TreeSystem>,
 }
@@ -203,6 +206,8 @@ pub struct Workspace {
     sp_numeric: NumericLu<usize, f64>,
     /// Scratch of the sparse numeric factorization and solve.
     sp_stack: faer::dyn_stack::MemBuffer,
+    /// One diagonal block of M and its right-hand side ([`Blocks`]).
+    block: (Vec<f64>, Vec<f64>),
     /// Time of the last evaluation.
     pub t: f64,
     tree: Option<crate::tree::TreeBuffers>,
@@ -557,6 +562,7 @@ impl System {
             factorize_symbolic_lu(a, Default::default())
                 .map_err(|e| EomError::Model(format!("symbolic sparse LU: {e:?}")))?
         };
+        let blocks = Blocks::of_pattern(n, pattern.indptr().raw_storage(), pattern.indices());
         let mut system = System {
             model: model.clone(),
             n,
@@ -578,6 +584,7 @@ impl System {
             m_const: None,
             m_const_csr: Vec::new(),
             sp_symbolic,
+            blocks,
             tree,
         };
         // The constant part of M, from the constant Jacobians (no workspace:
@@ -749,6 +756,10 @@ impl System {
             lu: DenseLu::new(nd),
             sp_numeric: NumericLu::new(),
             sp_stack: faer::dyn_stack::MemBuffer::new(sp_req),
+            block: self
+                .blocks
+                .as_ref()
+                .map_or((Vec::new(), Vec::new()), Blocks::scratch),
             t: 0.0,
             tree: self.tree.as_ref().map(crate::tree::TreeSystem::buffers),
         }
@@ -1050,7 +1061,13 @@ impl System {
         let par = faer::Par::Seq;
         let singular = EomError::Singular { t: ws.t };
         ws.qdd.copy_from(&ws.f);
-        {
+        if let Some(blocks) = &self.blocks {
+            let (a, b) = (&mut ws.block.0, &mut ws.block.1);
+            let x = ws.qdd.as_mut_slice();
+            if !blocks.solve(ws.m_sparse.data(), ws.f.as_slice(), x, (a, b)) {
+                return Err(singular);
+            }
+        } else {
             let (indptr, indices) = (ws.m_sparse.indptr(), ws.m_sparse.indices());
             let sym =
                 SymbolicSparseColMatRef::new_checked(n, n, indptr.raw_storage(), None, indices);
