@@ -127,8 +127,10 @@ pub fn run(root: &Path, target: &Path, report_only: bool) -> Result<String> {
          `models/freight-train.yaml --set n_wagons=N` (7 N coordinates, couplers \
          between wagons) at a braking state with engaged couplers \
          (`crates/ferrovia-eom/benches/train.rs`). `evaluate_sparse`: M in CSR on the \
-         pattern built once in `System::new`, and F. `solve_sparse`: numeric sparse LU \
-         (faer) on the symbolic factorisation built once, solve, residual check. \
+         pattern built once in `System::new`, and F. `solve_sparse`: M is block diagonal \
+         per wagon, so a pivoted LU per 7 x 7 block (blocks found once in \
+         `System::new`; models with larger blocks take faer's sparse LU on the symbolic \
+         factorisation built once), solve, residual check. \
          Memory: live bytes of `System` + `System::sparse_workspace()` after a \
          warm-up solve (counting allocator). Times: the fastest of {} runs' \
          criterion medians (see below).\n\n\
