@@ -85,7 +85,7 @@ pub struct SimulateArgs {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum BackendArg {
-    /// Compiled when the model can be traced (not URDF trees) and the integrator is not implicit-sparse, interpreted otherwise
+    /// Compiled when the model can be traced (every model but URDF trees), interpreted otherwise
     Auto,
     /// The generic builder's interpreter: every model, dense or sparse
     Interpreted,

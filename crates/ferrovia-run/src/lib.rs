@@ -158,7 +158,7 @@ pub fn run(model: &Model, sc: &Scenario, opts: &RunOptions) -> Result<RunSummary
     let (q0, qd0) = initial_state(&system, sc)?;
     let mut eom_problem;
     let mut native_problem;
-    let problem: &mut dyn SecondOrder = match choose_backend(&system, kind, sparse, opts.backend)? {
+    let problem: &mut dyn SecondOrder = match choose_backend(&system, sparse, opts.backend)? {
         Ok(native) => {
             summary.backend = "compiled";
             summary.compile_time_s = Some(native.compile_time_s());
@@ -333,14 +333,11 @@ pub fn run(model: &Model, sc: &Scenario, opts: &RunOptions) -> Result<RunSummary
 /// `Compiled` was asked for and cannot be had.
 fn choose_backend<'a>(
     system: &'a System,
-    kind: IntegratorKind,
     sparse: bool,
     backend: Backend,
 ) -> Result<Result<NativeProblem<'a>, Option<String>>, RunError> {
     let native = if backend == Backend::Interpreted {
         return Ok(Err(None));
-    } else if kind == IntegratorKind::ImplicitSparse {
-        Err("implicit_sparse needs the sparse mass-matrix form, which only the interpreted back end gives".to_string())
     } else if sparse {
         NativeProblem::sparse(system)
     } else {
@@ -372,4 +369,41 @@ fn sample(
     }
     .map_err(|e| e.to_string())?;
     rec.record(system, ws, t, q, qd).map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Backend, RunError, choose_backend};
+
+    /// A tree model (URDF) cannot be traced: `Auto` falls back to the
+    /// interpreter and says why, `Compiled` is an error that says why,
+    /// `Interpreted` asks nothing.
+    #[test]
+    fn the_back_end_choice_for_a_model_that_cannot_be_traced() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../tests/urdf/double_pendulum_simple.urdf");
+        let (model, _) = ferrovia_urdf::load_model(&path, &[])
+            .map_err(|r| r.render())
+            .expect("URDF loads");
+        let system = ferrovia_eom::System::new(&model).expect("system");
+        for sparse in [false, true] {
+            match choose_backend(&system, sparse, Backend::Auto) {
+                Ok(Err(Some(why))) => assert!(why.contains("cannot be traced"), "{why}"),
+                other => panic!("Auto: {other:?}"),
+            }
+            match choose_backend(&system, sparse, Backend::Compiled) {
+                Err(RunError::Setup(why)) => {
+                    assert!(
+                        why.contains("--backend compiled") && why.contains("traced"),
+                        "{why}"
+                    )
+                }
+                other => panic!("Compiled: {other:?}"),
+            }
+            assert!(matches!(
+                choose_backend(&system, sparse, Backend::Interpreted),
+                Ok(Err(None))
+            ));
+        }
+    }
 }

@@ -7,7 +7,7 @@ use std::time::Instant;
 use ferrovia_codegen::CodegenInput;
 use ferrovia_codegen::jit::{self, Compiled};
 use ferrovia_eom::{DenseLu, EomError, System, Workspace};
-use ferrovia_sim::{SecondOrder, SimError};
+use ferrovia_sim::{MassForm, Pattern, SecondOrder, SimError, coupling_pattern};
 
 /// How M and F are evaluated while integrating.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -19,7 +19,7 @@ pub enum Backend {
     /// [`System::accelerations`] / the sparse path: every model.
     Interpreted,
     /// [`NativeProblem`]; refused for models that cannot be traced yet
-    /// (kinematic trees from URDF) and for `implicit_sparse`.
+    /// (kinematic trees from URDF).
     Compiled,
 }
 
@@ -57,6 +57,11 @@ pub struct NativeProblem<'a> {
     system: &'a System,
     code: Compiled,
     solver: Solver,
+    /// The mass-matrix form ([`MassForm`], for `implicit_sparse`): the
+    /// coupling pattern, and for each stored entry of M (the system's CSR
+    /// order) where it is in the compiled code's M and in the pattern.
+    pattern: Pattern,
+    m_slots: Vec<(usize, usize)>,
     compile_s: f64,
 }
 
@@ -69,7 +74,7 @@ enum Solver {
         lu: DenseLu,
     },
     /// M's stored entries and F written into a sparse workspace, solved by
-    /// [`System::solve_sparse`] (its symbolic factorization, built once).
+    /// [`System::solve_sparse`].
     Sparse(Box<Workspace>),
 }
 
@@ -89,10 +94,13 @@ impl<'a> NativeProblem<'a> {
             f: vec![0.0; n],
             lu: DenseLu::new(n),
         };
+        let (pattern, m_slots) = mass_form_slots(system, |i, j, _| j * n + i)?;
         Ok(NativeProblem {
             system,
             code,
             solver,
+            pattern,
+            m_slots,
             compile_s: started.elapsed().as_secs_f64(),
         })
     }
@@ -107,10 +115,13 @@ impl<'a> NativeProblem<'a> {
         let started = Instant::now();
         let trace = system.trace_sparse().map_err(untraceable)?;
         let code = jit::compile_sparse(&trace).map_err(|e| e.to_string())?;
+        let (pattern, m_slots) = mass_form_slots(system, |_, _, k| k)?;
         Ok(NativeProblem {
             system,
             code,
             solver: Solver::Sparse(Box::new(system.sparse_workspace())),
+            pattern,
+            m_slots,
             compile_s: started.elapsed().as_secs_f64(),
         })
     }
@@ -159,6 +170,66 @@ impl SecondOrder for NativeProblem<'_> {
         }
         Ok(())
     }
+
+    fn mass_form(&mut self) -> Option<&mut dyn MassForm> {
+        Some(self)
+    }
+}
+
+impl MassForm for NativeProblem<'_> {
+    fn pattern(&self) -> &Pattern {
+        &self.pattern
+    }
+
+    fn mass_and_force(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        m: &mut [f64],
+        f: &mut [f64],
+    ) -> Result<(), SimError> {
+        let user = self.system.functions();
+        let (mc, fc): (&[f64], &[f64]) = match &mut self.solver {
+            Solver::Dense { m, f, .. } => {
+                self.code.evaluate(t, q, qd, m, f, user);
+                (m, f)
+            }
+            Solver::Sparse(ws) => {
+                ws.t = t;
+                let values = ws.m_sparse.data_mut();
+                self.code
+                    .evaluate(t, q, qd, values, ws.f.as_mut_slice(), user);
+                (ws.m_sparse.data(), ws.f.as_slice())
+            }
+        };
+        m.fill(0.0);
+        for &(src, slot) in &self.m_slots {
+            m[slot] += mc[src];
+        }
+        f.copy_from_slice(fc);
+        Ok(())
+    }
+}
+
+/// The coupling pattern and, for each stored entry (i, j) of M (k-th in
+/// the system's CSR order), (`src(i, j, k)`, its slot in the pattern).
+fn mass_form_slots(
+    system: &System,
+    src: impl Fn(usize, usize, usize) -> usize,
+) -> Result<(Pattern, Vec<(usize, usize)>), String> {
+    let pattern = coupling_pattern(system);
+    let csr = system.pattern();
+    let mut slots = Vec::with_capacity(csr.nnz());
+    for (i, row) in csr.outer_iterator().enumerate() {
+        for (j, _) in row.iter() {
+            let slot = pattern
+                .slot(i, j)
+                .ok_or_else(|| format!("the coupling pattern lacks M's entry ({i}, {j})"))?;
+            slots.push((src(i, j, slots.len()), slot));
+        }
+    }
+    Ok((pattern, slots))
 }
 
 fn untraceable(e: EomError) -> String {

@@ -166,7 +166,7 @@ fn compiled_and_interpreted_sparse_train_runs_agree() {
 }
 
 #[test]
-fn auto_compiles_dense_traceable_models_and_says_why_it_does_not() {
+fn auto_compiles_dense_traceable_models() {
     let (model, sc) = scenario("models/two-axle-wagon.yaml", &[], Some("stop-braking"));
     let (s, _) = run_with(
         &model,
@@ -178,36 +178,33 @@ fn auto_compiles_dense_traceable_models_and_says_why_it_does_not() {
     )
     .expect("run");
     assert_eq!(s.backend, "compiled");
+    assert!(!s.sparse);
     assert!(s.notes.is_empty(), "{:?}", s.notes);
+}
 
-    // implicit_sparse needs the mass-matrix form: interpreted, with the reason.
-    let (s, _) = run_with(
-        &model,
-        &sc,
-        Backend::Auto,
-        IntegratorKind::ImplicitSparse,
-        Some(0.01),
-        "auto-implicit-sparse",
-    )
-    .expect("run");
-    assert_eq!(s.backend, "interpreted");
-    assert!(
-        s.notes.iter().any(|n| n.contains("implicit_sparse")),
-        "{:?}",
-        s.notes
-    );
-
-    // Asked for explicitly, the same refusal is an error that says why.
-    let err = run_with(
-        &model,
-        &sc,
-        Backend::Compiled,
-        IntegratorKind::ImplicitSparse,
-        Some(0.01),
-        "compiled-implicit-sparse",
-    )
-    .expect_err("refused");
-    assert!(err.to_string().contains("--backend compiled"), "{err}");
+/// implicit_sparse factors M - gamma h dF/dq' - (gamma h)^2 dF/dq from the
+/// problem's mass-matrix form: the compiled problem gives it too, and the
+/// run is the interpreter's.
+#[test]
+fn implicit_sparse_runs_compiled_and_agrees() {
+    let (model, sc) = scenario("models/two-axle-wagon.yaml", &[], Some("stop-braking"));
+    let kind = IntegratorKind::ImplicitSparse;
+    let t_end = Some(0.5);
+    let (a, da) = run_with(&model, &sc, Backend::Interpreted, kind, t_end, "ros2s").expect("run");
+    let (b, db) = run_with(&model, &sc, Backend::Auto, kind, t_end, "ros2s-c").expect("run");
+    assert_eq!((a.backend, b.backend), ("interpreted", "compiled"));
+    assert_eq!((a.end.reason, a.steps), (b.end.reason, b.steps));
+    let (ra, rb) = (rows(&da), rows(&db));
+    assert_eq!(ra.len(), rb.len());
+    for (k, (x, y)) in ra.iter().zip(&rb).enumerate() {
+        for (j, (u, v)) in x.iter().zip(y).enumerate() {
+            let scale = ra.iter().map(|r| r[j].abs()).fold(0.0, f64::max).max(1e-12);
+            assert!(
+                (u - v).abs() <= 1e-7 * scale,
+                "row {k}, column {j}: {u} vs {v}"
+            );
+        }
+    }
 }
 
 #[test]

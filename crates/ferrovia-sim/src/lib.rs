@@ -69,7 +69,7 @@ mod zhai;
 pub use dopri5::{Controller, Dopri5, Dopri5Settings};
 pub use driver::{EndReason, Observer, Summary, integrate};
 pub use integrator::{Integrator, Stats};
-pub use problem::{EomProblem, MassForm, SecondOrder};
+pub use problem::{EomProblem, MassForm, SecondOrder, coupling_pattern};
 pub use rk4::Rk4;
 pub use ros2::Ros2;
 pub use ros2_sparse::Ros2Sparse;

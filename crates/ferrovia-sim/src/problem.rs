@@ -165,8 +165,10 @@ impl MassForm for EomProblem<'_> {
 }
 
 /// Coordinates coupled through a body, an element's bodies, or the support
-/// of a rigid contact (whose reaction N0 sums every wrench on the support).
-fn coupling_pattern(system: &System) -> Pattern {
+/// of a rigid contact (whose reaction N0 sums every wrench on the support):
+/// every structural non-zero of M, dF/dq and dF/dq' ([`MassForm::pattern`]
+/// of any problem over `system`).
+pub fn coupling_pattern(system: &System) -> Pattern {
     if system.model().is_tree() {
         // A kinematic tree's M couples every joint with its ancestors (and the
         // tree System keeps M dense): one group of all coordinates.
