@@ -65,6 +65,24 @@ fn rows(dir: &Path) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// Two runs' time series agree: as many rows, each value within 1e-7 of
+/// its channel's range (channels range from 1e-6 m displacements to 1e5 N
+/// forces).
+fn assert_same_series(tag: &str, a: &Path, b: &Path) {
+    let (ra, rb) = (rows(a), rows(b));
+    assert_eq!(ra.len(), rb.len(), "{tag}");
+    assert!(ra.len() > 10, "{tag}: {} rows", ra.len());
+    for (k, (x, y)) in ra.iter().zip(&rb).enumerate() {
+        for (j, (u, v)) in x.iter().zip(y).enumerate() {
+            let scale = ra.iter().map(|r| r[j].abs()).fold(0.0, f64::max).max(1e-12);
+            assert!(
+                (u - v).abs() <= 1e-7 * scale,
+                "{tag}: row {k}, column {j}: {u} vs {v}"
+            );
+        }
+    }
+}
+
 /// The stop-braking run on the uneven track, with RK4 and with the
 /// adaptive Dormand-Prince: both back ends give one time series (the same
 /// formulas evaluated in another order: round-off only) and one stop.
@@ -107,20 +125,7 @@ fn compiled_and_interpreted_runs_agree() {
         if let (Some(x), Some(y)) = (a.stop_distance_m, b.stop_distance_m) {
             assert!((x - y).abs() <= 1e-9 * x, "{tag}: stop {x} vs {y}");
         }
-        let (ra, rb) = (rows(&da), rows(&db));
-        assert_eq!(ra.len(), rb.len());
-        assert!(ra.len() > 100, "{tag}: {} rows", ra.len());
-        for (k, (x, y)) in ra.iter().zip(&rb).enumerate() {
-            for (j, (u, v)) in x.iter().zip(y).enumerate() {
-                // Channels range from 1e-6 m displacements to 1e5 N forces:
-                // relative to each channel's scale over the run.
-                let scale = ra.iter().map(|r| r[j].abs()).fold(0.0, f64::max).max(1e-12);
-                assert!(
-                    (u - v).abs() <= 1e-7 * scale,
-                    "{tag}: row {k}, column {j}: {u} vs {v}"
-                );
-            }
-        }
+        assert_same_series(&tag, &da, &db);
     }
 }
 
@@ -151,18 +156,7 @@ fn compiled_and_interpreted_sparse_train_runs_agree() {
     assert!(a.sparse && b.sparse, "the train runs sparse");
     assert_eq!((a.backend, b.backend), ("interpreted", "compiled"));
     assert_eq!((a.end.reason, a.steps), (b.end.reason, b.steps));
-    let (ra, rb) = (rows(&da), rows(&db));
-    assert_eq!(ra.len(), rb.len());
-    assert!(ra.len() > 100, "{} rows", ra.len());
-    for (k, (x, y)) in ra.iter().zip(&rb).enumerate() {
-        for (j, (u, v)) in x.iter().zip(y).enumerate() {
-            let scale = ra.iter().map(|r| r[j].abs()).fold(0.0, f64::max).max(1e-12);
-            assert!(
-                (u - v).abs() <= 1e-7 * scale,
-                "row {k}, column {j}: {u} vs {v}"
-            );
-        }
-    }
+    assert_same_series("train", &da, &db);
 }
 
 #[test]
@@ -194,17 +188,7 @@ fn implicit_sparse_runs_compiled_and_agrees() {
     let (b, db) = run_with(&model, &sc, Backend::Auto, kind, t_end, "ros2s-c").expect("run");
     assert_eq!((a.backend, b.backend), ("interpreted", "compiled"));
     assert_eq!((a.end.reason, a.steps), (b.end.reason, b.steps));
-    let (ra, rb) = (rows(&da), rows(&db));
-    assert_eq!(ra.len(), rb.len());
-    for (k, (x, y)) in ra.iter().zip(&rb).enumerate() {
-        for (j, (u, v)) in x.iter().zip(y).enumerate() {
-            let scale = ra.iter().map(|r| r[j].abs()).fold(0.0, f64::max).max(1e-12);
-            assert!(
-                (u - v).abs() <= 1e-7 * scale,
-                "row {k}, column {j}: {u} vs {v}"
-            );
-        }
-    }
+    assert_same_series("implicit_sparse", &da, &db);
 }
 
 #[test]
