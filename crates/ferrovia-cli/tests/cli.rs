@@ -702,3 +702,73 @@ fn codegen_of_a_bad_model_is_located_and_writes_nothing() {
     assert!(!err.contains("panicked"), "{err}");
     assert!(!out.exists(), "no module for a model that does not load");
 }
+
+/// `simulate` names the back end it ran, in its report and in
+/// summary.json, and both back ends write the same time series.
+#[test]
+fn simulate_reports_its_back_end_and_both_agree() {
+    let base = std::env::temp_dir().join(format!("ferrovia-cli-backend-{}", std::process::id()));
+    let mut series = Vec::new();
+    for backend in ["auto", "interpreted", "compiled"] {
+        let out = base.join(backend);
+        let out_s = out.to_string_lossy().into_owned();
+        let o = ferrovia(&[
+            "simulate",
+            WAGON,
+            "--scenario",
+            "stop-braking",
+            "--t-end",
+            "0.05",
+            "--no-plots",
+            "--backend",
+            backend,
+            "--out",
+            &out_s,
+        ]);
+        assert!(o.status.success(), "{backend}: {}", stderr(&o));
+        let ran = if backend == "interpreted" {
+            "interpreted"
+        } else {
+            "compiled"
+        };
+        assert!(
+            stdout(&o).contains(&format!("({ran} M and F)")),
+            "{backend}: {}",
+            stdout(&o)
+        );
+        let summary: Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join("summary.json")).expect("summary.json"),
+        )
+        .expect("JSON");
+        assert_eq!(summary["backend"], ran, "{backend}");
+        assert_eq!(summary["compile_time_s"].is_number(), ran == "compiled");
+        series.push(std::fs::read_to_string(out.join("timeseries.csv")).expect("csv"));
+    }
+    assert_eq!(series[0], series[2], "auto is compiled");
+    // Interpreted and compiled: the same formulas in another order, so
+    // round-off apart (relative to each channel's range).
+    let parse = |s: &str| -> Vec<Vec<f64>> {
+        s.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|x| x.parse().expect("number")).collect())
+            .collect()
+    };
+    let (a, b) = (parse(&series[1]), parse(&series[2]));
+    assert_eq!(a.len(), b.len());
+    for j in 0..a[0].len() {
+        let scale = a.iter().map(|r| r[j].abs()).fold(1e-12, f64::max);
+        for (ra, rb) in a.iter().zip(&b) {
+            assert!(
+                (ra[j] - rb[j]).abs() <= 1e-9 * scale,
+                "column {j}: {} vs {}",
+                ra[j],
+                rb[j]
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&base);
+
+    let o = ferrovia(&["simulate", WAGON, "--backend", "jit"]);
+    assert_eq!(o.status.code(), Some(2), "a bad value is a usage error");
+    assert!(stderr(&o).contains("interpreted"), "{}", stderr(&o));
+}
