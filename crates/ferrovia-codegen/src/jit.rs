@@ -27,6 +27,8 @@ use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{FuncId, Linkage, Module, default_libcall_names};
 use ferrovia_expr::{GraphNode, Sym, UserFunctions};
 
+mod share;
+
 use crate::emit::{MAX_POWI, operands};
 use crate::{CodegenError, CodegenInput};
 
@@ -47,8 +49,9 @@ fn cranelift(e: impl std::fmt::Display) -> JitError {
 }
 
 /// The compiled functions' common signature: q, t, q', q'', two output
-/// buffers and the user functions (a `*const &dyn UserFunctions`).
-type Compiled7 = unsafe extern "C" fn(
+/// buffers, the user functions (a `*const &dyn UserFunctions`) and the
+/// constants of a shared function's instance.
+type Native = unsafe extern "C" fn(
     *const f64,
     f64,
     *const f64,
@@ -56,7 +59,22 @@ type Compiled7 = unsafe extern "C" fn(
     *mut f64,
     *mut f64,
     *const c_void,
+    *const f64,
 );
+
+/// One call of a compiled function on one group of rows: where the
+/// group's coordinates, outputs and constants start.
+#[derive(Clone, Copy)]
+struct Part {
+    code: Native,
+    /// Into q, q' and q''.
+    q: usize,
+    /// Into the first and the second output buffer.
+    m: usize,
+    f: usize,
+    /// Into [`Compiled::constants`].
+    constants: usize,
+}
 
 /// M, F and the element outputs of a traced model as native functions.
 /// [`compile`] takes a dense trace (M column-major), [`compile_sparse`] a
@@ -90,9 +108,13 @@ type Compiled7 = unsafe extern "C" fn(
 pub struct Compiled {
     /// Owns the executable memory the function pointers point into.
     module: Option<JITModule>,
-    /// M and F, a few rows per function (see [`ROWS_PER_FUNCTION`]).
-    evaluate: Vec<Compiled7>,
-    outputs: Vec<Compiled7>,
+    /// M and F, a few rows per call (see [`ROWS_PER_FUNCTION`]).
+    evaluate: Vec<Part>,
+    outputs: Vec<Part>,
+    /// The constants of every instance of a shared function, by slot.
+    constants: Vec<f64>,
+    /// Distinct functions compiled.
+    functions: usize,
     n: usize,
     /// Entries of M written (n * n dense, the stored entries sparse).
     m_len: usize,
@@ -104,6 +126,7 @@ impl std::fmt::Debug for Compiled {
         f.debug_struct("Compiled")
             .field("n", &self.n)
             .field("outputs", &self.k)
+            .field("functions", &self.functions)
             .finish_non_exhaustive()
     }
 }
@@ -135,6 +158,12 @@ impl Compiled {
         self.k
     }
 
+    /// Distinct functions compiled: a group of rows that repeats (a train's
+    /// wagons) is compiled once and called once per instance.
+    pub fn functions(&self) -> usize {
+        self.functions
+    }
+
     /// Entries of M that [`Compiled::evaluate`] writes: n * n ([`compile`])
     /// or the stored entries ([`compile_sparse`]).
     pub fn m_len(&self) -> usize {
@@ -163,19 +192,22 @@ impl Compiled {
             self.m_len
         );
         let user: *const &dyn UserFunctions = &user;
-        for part in &self.evaluate {
-            // SAFETY: the functions read q[..n], q'[..n] and write within
-            // m[..m_len], f[..n] (checked above); they read no q''; `user`
-            // outlives the call.
+        for p in &self.evaluate {
+            // SAFETY: each part reads q[..n], q'[..n] and writes within
+            // m[..m_len], f[..n] (checked above) at offsets from its
+            // group's starts (a shared function's offsets come from each
+            // instance's own nodes), and its constants within `constants`;
+            // it reads no q''; `user` outlives the call.
             unsafe {
-                part(
-                    q.as_ptr(),
+                (p.code)(
+                    q.as_ptr().add(p.q),
                     t,
-                    qd.as_ptr(),
+                    qd.as_ptr().add(p.q),
                     std::ptr::null(),
-                    m.as_mut_ptr(),
-                    f.as_mut_ptr(),
+                    m.as_mut_ptr().add(p.m),
+                    f.as_mut_ptr().add(p.f),
                     user.cast(),
+                    self.constants.as_ptr().add(p.constants),
                 )
             }
         }
@@ -201,18 +233,19 @@ impl Compiled {
             self.k
         );
         let user: *const &dyn UserFunctions = &user;
-        for part in &self.outputs {
+        for p in &self.outputs {
             // SAFETY: reads q, q', q'' [..n], writes within out[..k]
-            // (checked above).
+            // (checked above); output functions are not shared (offsets 0).
             unsafe {
-                part(
+                (p.code)(
                     q.as_ptr(),
                     t,
                     qd.as_ptr(),
                     qdd.as_ptr(),
-                    out.as_mut_ptr(),
+                    out.as_mut_ptr().add(p.m),
                     std::ptr::null_mut(),
                     user.cast(),
+                    self.constants.as_ptr(),
                 )
             }
         }
@@ -230,24 +263,34 @@ pub fn compile(input: &CodegenInput) -> Result<Compiled, JitError> {
     crate::emit::check_len("coordinates", input.coordinates.len(), n)?;
     crate::emit::check_len("M", input.m.len(), n * n)?;
     crate::emit::check_len("F", input.f.len(), n)?;
-    // Row r of the trace's row-major M: entries r*n..(r+1)*n.
-    let m_rows: Vec<usize> = (0..=n).map(|r| r * n).collect();
-    build(
-        input.graph,
-        n,
-        input.m,
-        &m_rows,
-        |k| (k % n) * n + k / n,
-        input.f,
-        input.outputs,
-    )
+    // Row r of the trace's row-major M is m[r*n..(r+1)*n]; entry k is
+    // written column-major. Absolute indices: nothing is shared.
+    let groups = (0..n.max(1))
+        .step_by(ROWS_PER_FUNCTION)
+        .map(|first| {
+            let last = (first + ROWS_PER_FUNCTION).min(n);
+            let mut roots: Vec<(Sym, u8, usize)> = (first * n..last * n)
+                .map(|k| (input.m[k], 0, (k % n) * n + k / n))
+                .collect();
+            roots.extend((first..last).map(|i| (input.f[i], 1, i)));
+            RowGroup {
+                roots,
+                q: 0,
+                m: 0,
+                f: 0,
+            }
+        })
+        .collect();
+    build(input.graph, n, groups, input.outputs)
 }
 
 /// Compiles M and F of a sparse trace (the model's stored entries of M, in
 /// the CSR order of its pattern, which [`Compiled::evaluate`] then writes
-/// in that order); no element outputs. Large models are compiled in many
-/// small functions of a few rows each, which keeps compilation linear in
-/// the model's size.
+/// in that order); no element outputs. The rows are compiled in groups,
+/// the runs of rows that M's pattern does not join (a train's wagons), of
+/// at most a few rows each, which keeps compilation linear in the model's
+/// size; groups that differ only in their coordinates and constants (equal
+/// wagons) share one function.
 ///
 /// # Errors
 /// As [`compile`].
@@ -256,34 +299,49 @@ pub fn compile_sparse(trace: &ferrovia_eom::SparseTrace) -> Result<Compiled, Jit
     crate::emit::check_len("F", trace.f.len(), n)?;
     crate::emit::check_len("row starts of M", trace.indptr.len(), n + 1)?;
     crate::emit::check_len("M", trace.m.len(), trace.indptr[n])?;
-    build(
-        &trace.graph,
-        n,
-        &trace.m,
-        &trace.indptr,
-        |k| k,
-        &trace.f,
-        &[],
-    )
+    crate::emit::check_len("columns of M", trace.indices.len(), trace.indptr[n])?;
+    let rows = &trace.indptr;
+    let groups = share::row_groups(n, rows, &trace.indices, ROWS_PER_FUNCTION)
+        .into_iter()
+        .map(|r| {
+            let mut roots: Vec<(Sym, u8, usize)> = (rows[r.start]..rows[r.end])
+                .map(|k| (trace.m[k], 0, k - rows[r.start]))
+                .collect();
+            roots.extend(r.clone().map(|i| (trace.f[i], 1, i - r.start)));
+            RowGroup {
+                roots,
+                q: r.start,
+                m: rows[r.start],
+                f: r.start,
+            }
+        })
+        .collect();
+    build(&trace.graph, n, groups, &[])
 }
 
-/// Rows of M (with the same rows of F) per compiled function: enough for
-/// a vehicle, few enough that a function stays small for the register
-/// allocator.
+/// Rows of M (with the same rows of F) per compiled function at most:
+/// enough for a vehicle, few enough that a function stays small for the
+/// register allocator.
 const ROWS_PER_FUNCTION: usize = 64;
 
 /// Outputs per compiled function.
 const OUTPUTS_PER_FUNCTION: usize = 512;
 
-/// One module: M's entries `m` (row r is `m[rows[r]..rows[r + 1]]`, entry
-/// k stored at `m_index(k)` of the first buffer), F into the second.
+/// Rows compiled together: their roots ((value, buffer, index from the
+/// group's start in that buffer)) and where the group starts in q and in
+/// the two buffers.
+struct RowGroup {
+    roots: Vec<(Sym, u8, usize)>,
+    q: usize,
+    m: usize,
+    f: usize,
+}
+
+/// One module: the groups of M and F, then the outputs.
 fn build(
     graph: &ferrovia_expr::Graph,
     n: usize,
-    m: &[Sym],
-    rows: &[usize],
-    m_index: impl Fn(usize) -> usize,
-    f: &[Sym],
+    groups: Vec<RowGroup>,
     outputs: &[Sym],
 ) -> Result<Compiled, JitError> {
     let mut flags = settings::builder();
@@ -310,14 +368,29 @@ fn build(
     }
     let mut module = JITModule::new(jb);
 
-    let mut ids = Vec::new();
-    for (c, first) in (0..n.max(1)).step_by(ROWS_PER_FUNCTION).enumerate() {
-        let last = (first + ROWS_PER_FUNCTION).min(n);
-        let mut roots: Vec<(Sym, u8, usize)> = (rows[first]..rows[last])
-            .map(|k| (m[k], 0, m_index(k)))
-            .collect();
-        roots.extend((first..last).map(|i| (f[i], 1, i)));
-        let name = format!("evaluate_{c}");
+    // Equal forms, one function; a form seen once keeps its constants as
+    // immediates.
+    let mut templates = share::Templates::default();
+    let mut instances = Vec::with_capacity(groups.len());
+    for (i, group) in groups.iter().enumerate() {
+        let mut form = share::canonical(graph, &group.roots, group.q, n);
+        let constants = std::mem::take(&mut form.constants);
+        instances.push((templates.add(i, form), constants));
+    }
+    let mut ids = Vec::with_capacity(templates.first.len());
+    for (t, (&first, &count)) in templates.first.iter().zip(&templates.count).enumerate() {
+        let group = &groups[first];
+        let slots: Option<HashMap<usize, u32>> = (count > 1).then(|| {
+            (instances[first].1.iter().enumerate())
+                .map(|(slot, &(node, _))| (node, slot as u32))
+                .collect()
+        });
+        let name = format!("evaluate_{t}");
+        let body = Body {
+            roots: &group.roots,
+            base: group.q,
+            slots: slots.as_ref(),
+        };
         ids.push(define(
             &mut module,
             graph,
@@ -325,7 +398,7 @@ fn build(
             &name,
             "evaluate",
             2 * n + 1,
-            &roots,
+            &body,
         )?);
     }
     let mut out_ids = Vec::new();
@@ -337,6 +410,11 @@ fn build(
             .map(|(i, &s)| (s, 0, base + i))
             .collect();
         let name = format!("outputs_{c}");
+        let body = Body {
+            roots: &roots,
+            base: 0,
+            slots: None,
+        };
         out_ids.push(define(
             &mut module,
             graph,
@@ -344,31 +422,68 @@ fn build(
             &name,
             "outputs",
             3 * n + 1,
-            &roots,
+            &body,
         )?);
     }
     module.finalize_definitions().map_err(cranelift)?;
-    let ptr = |id: &FuncId| -> Compiled7 {
-        let code = module.get_finalized_function(*id);
+    let native = |id: FuncId| -> Native {
+        let code = module.get_finalized_function(id);
         // SAFETY: `define` gave the function exactly this signature.
-        unsafe { std::mem::transmute::<*const u8, Compiled7>(code) }
+        unsafe { std::mem::transmute::<*const u8, Native>(code) }
     };
-    let (evaluate, outputs_fns) = (
-        ids.iter().map(ptr).collect(),
-        out_ids.iter().map(ptr).collect(),
-    );
+    let mut constants = Vec::new();
+    let mut evaluate = Vec::with_capacity(groups.len());
+    for (group, (t, values)) in groups.iter().zip(instances) {
+        let start = constants.len();
+        if templates.count[t] > 1 {
+            constants.extend(values.iter().map(|&(_, v)| v));
+        }
+        evaluate.push(Part {
+            code: native(ids[t]),
+            q: group.q,
+            m: group.m,
+            f: group.f,
+            constants: start,
+        });
+    }
+    let outputs_parts = out_ids
+        .iter()
+        .map(|&id| Part {
+            code: native(id),
+            q: 0,
+            m: 0,
+            f: 0,
+            constants: 0,
+        })
+        .collect();
+    let m_len = groups
+        .iter()
+        .flat_map(|g| g.roots.iter())
+        .filter(|r| r.1 == 0)
+        .count();
     Ok(Compiled {
         module: Some(module),
         evaluate,
-        outputs: outputs_fns,
+        outputs: outputs_parts,
+        constants,
+        functions: ids.len() + out_ids.len(),
         n,
-        m_len: m.len(),
+        m_len,
         k: outputs.len(),
     })
 }
 
-/// Defines one function writing `roots` ((value, buffer, index)) from the
-/// variable slots below `slots`.
+/// What one compiled function computes: `roots` ((value, buffer, index)),
+/// reading coordinates relative to `base`, and for a shared function the
+/// table slot of each constant node (else constants are immediates).
+struct Body<'a> {
+    roots: &'a [(Sym, u8, usize)],
+    base: usize,
+    slots: Option<&'a HashMap<usize, u32>>,
+}
+
+/// Defines one function computing `body` from the variable slots below
+/// `slots`.
 fn define(
     module: &mut JITModule,
     graph: &ferrovia_expr::Graph,
@@ -376,11 +491,11 @@ fn define(
     name: &str,
     function: &'static str,
     slots: usize,
-    roots: &[(Sym, u8, usize)],
+    body: &Body,
 ) -> Result<FuncId, JitError> {
     let ptr = module.target_config().pointer_type();
     let mut sig = module.make_signature();
-    for ty in [ptr, types::F64, ptr, ptr, ptr, ptr, ptr] {
+    for ty in [ptr, types::F64, ptr, ptr, ptr, ptr, ptr, ptr] {
         sig.params.push(AbiParam::new(ty));
     }
     let id = module
@@ -413,15 +528,18 @@ fn define(
             qd: p[2],
             qdd: p[3],
             user: p[6],
+            constants: p[7],
+            base: body.base,
+            table: body.slots,
             groups: HashMap::new(),
             sin_cos: HashMap::new(),
         };
-        let syms: Vec<Sym> = roots.iter().map(|r| r.0).collect();
+        let syms: Vec<Sym> = body.roots.iter().map(|r| r.0).collect();
         lower.orders(&needed(graph, &syms));
         // Each root's operands right before it, and the root stored at
         // once: short live ranges, few spills around the calls (which
         // clobber every vector register).
-        for &(s, buffer, index) in roots {
+        for &(s, buffer, index) in body.roots {
             lower.demand(s)?;
             let v = lower.value(s)?;
             let base = p[4 + usize::from(buffer)];
@@ -533,6 +651,12 @@ struct Lower<'a, 'b> {
     qd: Value,
     qdd: Value,
     user: Value,
+    /// The instance's constant table, and the slot of each constant node
+    /// (for a shared function; else constants are immediates).
+    constants: Value,
+    table: Option<&'a HashMap<usize, u32>>,
+    /// The coordinate that q, q' and q'' point at.
+    base: usize,
     /// Per (function id, argument node): the highest live order, then the
     /// stack slot all orders were written to by one `call_orders`.
     groups: HashMap<(usize, usize), Group>,
@@ -622,18 +746,22 @@ impl Lower<'_, '_> {
             }
             .into());
         }
-        let n = self.n;
-        let load = |b: &mut FunctionBuilder, base: Value, i: usize| {
-            b.ins()
-                .load(types::F64, MemFlagsData::trusted(), base, (i * 8) as i32)
+        let (n, first) = (self.n, self.base);
+        // Coordinate i relative to the group's first (negative for a
+        // coupler's reach into the wagon ahead).
+        let load = |b: &mut FunctionBuilder, array: Value, i: usize| {
+            let offset = i32::try_from((i as i64 - first as i64) * 8).map_err(cranelift)?;
+            Ok::<Value, JitError>(
+                b.ins()
+                    .load(types::F64, MemFlagsData::trusted(), array, offset),
+            )
         };
-        let v = match slot {
+        match slot {
             s if s < n => load(&mut self.b, self.q, s),
-            s if s == n => self.t,
+            s if s == n => Ok(self.t),
             s if s <= 2 * n => load(&mut self.b, self.qd, s - n - 1),
             s => load(&mut self.b, self.qdd, s - 2 * n - 1),
-        };
-        Ok(v)
+        }
     }
 
     /// Plans one `call_orders` per one-argument user function and argument.
@@ -675,7 +803,17 @@ impl Lower<'_, '_> {
             // Materialized at each use (an immediate or a load the
             // instruction can take as its memory operand), never kept
             // live across the function.
-            GraphNode::Const(c) => return Ok(self.konst(c)),
+            GraphNode::Const(c) => {
+                return Ok(match self.table.and_then(|t| t.get(&s.index())) {
+                    Some(&slot) => self.b.ins().load(
+                        types::F64,
+                        MemFlagsData::trusted(),
+                        self.constants,
+                        i32::try_from(slot * 8).map_err(cranelift)?,
+                    ),
+                    None => self.konst(c),
+                });
+            }
             GraphNode::Var(slot) => return self.var(slot),
             GraphNode::Neg(a) => {
                 let a = self.value(a)?;

@@ -280,10 +280,10 @@ fn train(n_wagons: usize) -> System {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
 
-    /// The sparse trace of a 12-wagon train (more rows than one compiled
-    /// function takes, so M and F come from several) against the
-    /// interpreter's `evaluate_sparse`: couplers in their slack, drawn and
-    /// buffing (wagon offsets up to 0.1 m), braking at any time.
+    /// The sparse trace of a 12-wagon train (one call per wagon, three
+    /// distinct functions) against the interpreter's `evaluate_sparse`:
+    /// couplers in their slack, drawn and buffing (wagon offsets up to
+    /// 0.1 m), braking at any time (the brake delays differ per wagon).
     #[test]
     fn sparse_compiled_train_equals_evaluate_sparse(
         offsets in prop::collection::vec(-0.1f64..0.1, 12),
@@ -296,6 +296,10 @@ proptest! {
         prop_assert_eq!(n, 84);
         let native = jit::compile_sparse(&system.trace_sparse().expect("traces")).expect("jit");
         prop_assert_eq!(native.m_len(), system.nnz());
+        // Wagons differ in their coordinates and brake delays only: the
+        // leading, the inner and the trailing wagon are compiled once each
+        // (inner wagons through a table of their own constants).
+        prop_assert_eq!(native.functions(), 3);
         let (mut q, mut qd) = (small.clone(), small.iter().map(|v| v * 10.0).collect::<Vec<_>>());
         for (i, c) in system.coordinates().iter().enumerate() {
             let w: usize = c[5..c.find('.').unwrap_or(6)].parse().unwrap_or(1);

@@ -202,6 +202,7 @@ impl System {
             graph,
             n: self.n(),
             indptr: self.pattern().indptr().raw_storage().to_vec(),
+            indices: self.pattern().indices().to_vec(),
             m,
             f,
             outputs,
@@ -247,6 +248,8 @@ pub struct SparseTrace {
     /// is `m[indptr[i]..indptr[i + 1]]`.
     pub m: Vec<Sym>,
     pub indptr: Vec<usize>,
+    /// The column of each entry of `m`.
+    pub indices: Vec<usize>,
     pub f: Vec<Sym>,
     /// Every element output ([`System::forces`] order).
     pub outputs: Vec<Sym>,

@@ -27,9 +27,11 @@ fn main() {
     let code = ferrovia_codegen::jit::compile_sparse(&trace).expect("compiles");
     let t_jit = s.elapsed().as_secs_f64();
     println!(
-        "{n_wagons} wagons, n = {n}, nnz = {}, graph {} nodes: trace {t_trace:.3} s, compile {t_jit:.3} s",
+        "{n_wagons} wagons, n = {n}, nnz = {}, graph {} nodes: trace {t_trace:.3} s, \
+         compile {t_jit:.3} s ({} distinct functions)",
         system.nnz(),
-        trace.graph.len()
+        trace.graph.len(),
+        code.functions()
     );
     let mut ws = system.sparse_workspace();
     let q = vec![0.0; n];
