@@ -187,21 +187,32 @@ pub fn coupling_pattern(system: &System) -> Pattern {
     let mut groups: Vec<Vec<usize>> = (0..nb)
         .map(|b| system.body_coordinates(b).to_vec())
         .collect();
-    let loads = |e: &dyn ferrovia_elements::ForceElement| -> Vec<usize> {
-        e.bodies().into_iter().flatten().collect()
-    };
-    for e in system.elements() {
+    let loads: Vec<Vec<usize>> = (system.elements().iter())
+        .map(|e| e.bodies().into_iter().flatten().collect())
+        .collect();
+    // The body-coupling elements loading each body: a reaction's support
+    // looks them up (scanning every element per reaction was quadratic,
+    // about a second for a 1000-wagon train).
+    let mut loading: Vec<Vec<usize>> = Vec::new();
+    for (k, e) in system.elements().iter().enumerate() {
+        if e.couples_bodies() {
+            for &b in &loads[k] {
+                if loading.len() <= b {
+                    loading.resize(b + 1, Vec::new());
+                }
+                loading[b].push(k);
+            }
+        }
+    }
+    for (k, e) in system.elements().iter().enumerate() {
         if !e.couples_bodies() {
             continue;
         }
-        let mut all = loads(e.as_ref());
+        let mut all = loads[k].clone();
         if let Some(r) = e.reaction() {
             all.push(r.support);
-            for other in system.elements() {
-                let ob = loads(other.as_ref());
-                if other.couples_bodies() && ob.contains(&r.support) {
-                    all.extend(ob);
-                }
+            for &other in loading.get(r.support).map_or(&[][..], Vec::as_slice) {
+                all.extend_from_slice(&loads[other]);
             }
         }
         groups.push(coords_of(&mut all.into_iter()));
