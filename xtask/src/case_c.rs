@@ -1,7 +1,9 @@
 //! Benchmark case c: the freight train of N wagons, sparse, N = 1 .. 1000.
 //!
-//! [`run`] runs `cargo bench -p ferrovia-eom --bench train` [`RUNS`] times
-//! (unless `report_only`), reads criterion's medians after each run and the
+//! [`run`] runs `cargo bench -p ferrovia-eom --bench train` (interpreted)
+//! and `cargo bench -p ferrovia-codegen --bench train_compiled` (compiled)
+//! [`RUNS`] times (unless `report_only`), reads criterion's medians after
+//! each run and the
 //! bench's `memory.json`, fits log-log exponents (time and memory against
 //! N) and returns the BENCHMARKS.md section; [`write`] puts it between its
 //! markers.
@@ -18,6 +20,8 @@ use anyhow::{Context, Result, bail};
 
 const GROUP: &str = "train_case_c";
 pub const COMMAND: &str = "cargo bench -p ferrovia-eom --bench train -- --noplot";
+pub const COMMAND_COMPILED: &str =
+    "cargo bench -p ferrovia-codegen --bench train_compiled -- --noplot";
 const SIZES: [usize; 4] = [1, 10, 100, 1000];
 /// Runs of the bench per report (see the module documentation).
 pub const RUNS: usize = 3;
@@ -41,26 +45,29 @@ pub fn run(root: &Path, target: &Path, report_only: bool) -> Result<String> {
     let mut runs: Vec<Run> = Vec::new();
     for k in 0..if report_only { 1 } else { RUNS } {
         if !report_only {
-            eprintln!("case c: run {} of {RUNS}: {COMMAND}", k + 1);
-            let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-            let status = std::process::Command::new(cargo)
-                .current_dir(root)
-                .args(COMMAND.split_whitespace().skip(1))
-                .status()
-                .context("cannot run cargo bench")?;
-            if !status.success() {
-                bail!("cargo bench failed: {status}");
+            for command in [COMMAND, COMMAND_COMPILED] {
+                eprintln!("case c: run {} of {RUNS}: {command}", k + 1);
+                let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+                let status = std::process::Command::new(cargo)
+                    .current_dir(root)
+                    .args(command.split_whitespace().skip(1))
+                    .status()
+                    .context("cannot run cargo bench")?;
+                if !status.success() {
+                    bail!("cargo bench failed: {status}");
+                }
             }
         }
-        let mut ev = Vec::new();
-        let mut so = Vec::new();
+        let (mut ev, mut so, mut co) = (Vec::new(), Vec::new(), Vec::new());
         for nw in SIZES {
             ev.push(median(&dir, "evaluate_sparse", nw)?);
             so.push(median(&dir, "solve_sparse", nw)?);
+            co.push(median(&dir, "evaluate_compiled", nw)?);
         }
         runs.push(Run {
             evaluate: ev,
             solve: so,
+            compiled: co,
         });
     }
     let mem_path = dir.join("memory.json");
@@ -79,7 +86,7 @@ pub fn run(root: &Path, target: &Path, report_only: bool) -> Result<String> {
             .with_context(|| format!("no {key} for N = {nw} in {}", mem_path.display()))
     };
     let mut rows = Vec::new();
-    let (mut ev, mut so, mut bytes, mut nnz) = (vec![], vec![], vec![], vec![]);
+    let (mut ev, mut so, mut co, mut bytes, mut nnz) = (vec![], vec![], vec![], vec![], vec![]);
     let fastest = |k: usize, pick: fn(&Run) -> &Vec<f64>| {
         runs.iter()
             .map(|r| pick(r)[k])
@@ -87,18 +94,21 @@ pub fn run(root: &Path, target: &Path, report_only: bool) -> Result<String> {
     };
     for (k, nw) in SIZES.into_iter().enumerate() {
         let (e, s) = (fastest(k, |r| &r.evaluate), fastest(k, |r| &r.solve));
+        let c = fastest(k, |r| &r.compiled);
         let b = field(nw, "system_bytes")? + field(nw, "workspace_bytes")?;
         let z = field(nw, "nnz")?;
         rows.push(format!(
-            "| {nw} | {} | {z:.0} | {} | {} | {} | {:.1} |",
+            "| {nw} | {} | {z:.0} | {} | {} | {} | {} | {:.1} |",
             field(nw, "n")?,
             crate::bench::format_ns(e),
+            crate::bench::format_ns(c),
             crate::bench::format_ns(s),
             format_bytes(b),
             b / nw as f64 / 1024.0
         ));
         ev.push(e);
         so.push(s);
+        co.push(c);
         bytes.push(b);
         nnz.push(z);
     }
@@ -108,17 +118,20 @@ pub fn run(root: &Path, target: &Path, report_only: bool) -> Result<String> {
     let fit = |y: &[f64]| (loglog_slope(&n, y), loglog_slope(&n[1..], &y[1..]));
     let (e_all, e_big) = fit(&ev);
     let (s_all, s_big) = fit(&so);
+    let (c_all, c_big) = fit(&co);
     let (b_all, b_big) = fit(&bytes);
     let (z_all, z_big) = fit(&nnz);
-    let per_run = runs
-        .iter()
-        .map(|r| {
-            let (a, b) = fit(&r.evaluate);
-            format!("{a:.3} / {b:.3}")
-        })
-        .collect::<Vec<_>>()
-        .join(", ");
-    let linear = [e_big, s_big, b_big, z_big]
+    let per_run = |pick: fn(&Run) -> &Vec<f64>| {
+        runs.iter()
+            .map(|r| {
+                let (a, b) = fit(pick(r));
+                format!("{a:.3} / {b:.3}")
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let (per_run, per_run_compiled) = (per_run(|r| &r.evaluate), per_run(|r| &r.compiled));
+    let linear = [e_big, c_big, s_big, b_big, z_big]
         .iter()
         .all(|k| (k - 1.0).abs() <= 0.1);
     Ok(format!(
@@ -127,29 +140,35 @@ pub fn run(root: &Path, target: &Path, report_only: bool) -> Result<String> {
          `models/freight-train.yaml --set n_wagons=N` (7 N coordinates, couplers \
          between wagons) at a braking state with engaged couplers \
          (`crates/ferrovia-eom/benches/train.rs`). `evaluate_sparse`: M in CSR on the \
-         pattern built once in `System::new`, and F. `solve_sparse`: M is block diagonal \
+         pattern built once in `System::new`, and F, by the interpreter; \
+         `evaluate_compiled`: the same M and F from the trace compiled with \
+         `jit::compile_sparse` (the default back end of `ferrovia simulate`; equal \
+         wagons share one function; compilation not timed; \
+         `crates/ferrovia-codegen/benches/train_compiled.rs`). `solve_sparse`: M is block diagonal \
          per wagon, so a pivoted LU per 7 x 7 block (blocks found once in \
          `System::new`; models with larger blocks take faer's sparse LU on the symbolic \
          factorisation built once), solve, residual check. \
          Memory: live bytes of `System` + `System::sparse_workspace()` after a \
          warm-up solve (counting allocator). Times: the fastest of {} runs' \
          criterion medians (see below).\n\n\
-         | N | n | nnz(M) | evaluate_sparse | solve_sparse | System + Workspace | KiB per wagon |\n\
-         |---|---|---|---|---|---|---|\n\
+         | N | n | nnz(M) | evaluate_sparse | evaluate_compiled | solve_sparse | System + Workspace | KiB per wagon |\n\
+         |---|---|---|---|---|---|---|---|\n\
          {}\n\n\
          Fitted log-log exponents (1 = linear), N = 1..1000 / N = 10..1000:\n\n\
          | quantity | exponent N = 1..1000 | exponent N = 10..1000 |\n\
          |---|---|---|\n\
          | time per evaluate_sparse | {e_all:.3} | {e_big:.3} |\n\
+         | time per evaluate_compiled | {c_all:.3} | {c_big:.3} |\n\
          | time per solve_sparse | {s_all:.3} | {s_big:.3} |\n\
          | memory (System + Workspace) | {b_all:.3} | {b_big:.3} |\n\
          | nnz(M) | {z_all:.3} | {z_big:.3} |\n\n\
-         Exponents of evaluate_sparse in each run (N = 1..1000 / N = 10..1000): \
-         {per_run}.\n\n\
+         Exponents in each run (N = 1..1000 / N = 10..1000): evaluate_sparse \
+         {per_run}; evaluate_compiled {per_run_compiled}.\n\n\
          Linear scaling (every exponent for N >= 10 within 1 +- 0.1): {}. No allocation \
          per `evaluate_sparse` / `solve_sparse` after warm-up is asserted by \
          `crates/ferrovia-eom/tests/train_sparse.rs`.\n\n\
-         How to reproduce: `cargo xtask bench-train` (runs `{COMMAND}` {RUNS} times, honours \
+         How to reproduce: `cargo xtask bench-train` (runs `{COMMAND}` and \
+         `{COMMAND_COMPILED}` {RUNS} times, honours \
          `CARGO_TARGET_DIR`, rewrites this section only).\n\
          {END}\n",
         runs.len(),
@@ -162,6 +181,7 @@ pub fn run(root: &Path, target: &Path, report_only: bool) -> Result<String> {
 struct Run {
     evaluate: Vec<f64>,
     solve: Vec<f64>,
+    compiled: Vec<f64>,
 }
 
 /// Criterion's median (ns) of `id` at `nw` wagons in the last run.
