@@ -12,47 +12,14 @@
 //! bench-train`, which fits the log-log exponents. The hot path allocates
 //! nothing, so the counter costs nothing there.
 
-use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
 use std::hint::black_box;
-use std::sync::atomic::{AtomicIsize, Ordering};
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use ferrovia_alloc_count::{Counting, live_bytes};
 
 #[path = "freight/train.rs"]
 mod freight;
 use freight::{SIZES, state, train};
-
-struct Counting;
-
-/// Live bytes: allocated minus freed (all threads; the setup is single-threaded).
-static LIVE: AtomicIsize = AtomicIsize::new(0);
-
-// SAFETY: forwards every call to the system allocator; only counts bytes.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        LIVE.fetch_add(layout.size() as isize, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { SystemAlloc.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        LIVE.fetch_add(layout.size() as isize, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { SystemAlloc.alloc_zeroed(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        LIVE.fetch_sub(layout.size() as isize, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { SystemAlloc.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        LIVE.fetch_add(
-            new_size as isize - layout.size() as isize,
-            Ordering::Relaxed,
-        );
-        // SAFETY: same contract as the caller's.
-        unsafe { SystemAlloc.realloc(ptr, layout, new_size) }
-    }
-}
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -61,9 +28,9 @@ static GLOBAL: Counting = Counting;
 fn memory() {
     let mut rows = Vec::new();
     for &nw in &SIZES {
-        let before = LIVE.load(Ordering::Relaxed);
+        let before = live_bytes();
         let system = train(nw);
-        let after_system = LIVE.load(Ordering::Relaxed);
+        let after_system = live_bytes();
         let mut ws = system.sparse_workspace();
         let (q, qd) = state(&system);
         // Warm-up solve: faer sizes its numeric LU buffers on the first call.
@@ -71,7 +38,7 @@ fn memory() {
             .evaluate_sparse(&mut ws, 5.0, &q, &qd)
             .expect("evaluates");
         system.solve_sparse(&mut ws).expect("solves");
-        let after_ws = LIVE.load(Ordering::Relaxed) - (q.capacity() + qd.capacity()) as isize * 8;
+        let after_ws = live_bytes() - (q.capacity() + qd.capacity()) as isize * 8;
         rows.push(format!(
             "{{\"n_wagons\": {nw}, \"n\": {}, \"nnz\": {}, \"system_bytes\": {}, \"workspace_bytes\": {}}}",
             system.n(),

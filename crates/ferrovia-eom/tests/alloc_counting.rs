@@ -12,54 +12,11 @@
 //!
 //! A control proves the counter sees allocations made on the same thread.
 
-use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
-use std::cell::Cell;
-
+use ferrovia_alloc_count::{Counting, counted};
 use ferrovia_eom::System;
-
-struct Counting;
-
-thread_local! {
-    // Const-initialized and without destructor: touching it never allocates.
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn bump() {
-    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-}
-
-// SAFETY: forwards every call to the system allocator; only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        // SAFETY: same contract as the caller's.
-        unsafe { SystemAlloc.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump();
-        // SAFETY: same contract as the caller's.
-        unsafe { SystemAlloc.alloc_zeroed(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { SystemAlloc.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        // SAFETY: same contract as the caller's.
-        unsafe { SystemAlloc.realloc(ptr, layout, new_size) }
-    }
-}
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-/// Allocations made on this thread while running `f`.
-fn allocations_in<R>(f: impl FnOnce() -> R) -> (usize, R) {
-    let before = ALLOCATIONS.with(Cell::get);
-    let r = f();
-    (ALLOCATIONS.with(Cell::get) - before, r)
-}
 
 const WAGON: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -165,14 +122,14 @@ fn count(
     let mut counts = [0; 3];
     let mut sum = 0.0;
     for (t, q, qd) in &states {
-        let (n, r) = allocations_in(|| sys.evaluate(&mut ws, *t, q, qd));
+        let (n, _, r) = counted(|| sys.evaluate(&mut ws, *t, q, qd));
         r.expect("evaluate");
         counts[0] += n;
-        let (n, r) = allocations_in(|| sys.solve(&mut ws));
+        let (n, _, r) = counted(|| sys.solve(&mut ws));
         r.expect("solve");
         counts[2] += n;
         sum += ws.qdd.iter().sum::<f64>();
-        let (n, r) = allocations_in(|| sys.evaluate_sparse(&mut ws, *t, q, qd));
+        let (n, _, r) = counted(|| sys.evaluate_sparse(&mut ws, *t, q, qd));
         r.expect("evaluate_sparse");
         counts[1] += n;
         sum += ws.m_sparse.data().iter().sum::<f64>();
@@ -183,10 +140,10 @@ fn count(
 
 #[test]
 fn the_counter_sees_allocations() {
-    let (n, v) = allocations_in(|| std::hint::black_box(vec![1u8; 10]));
+    let (n, _, v) = counted(|| std::hint::black_box(vec![1u8; 10]));
     assert_eq!(n, 1);
     drop(v);
-    let (n, ()) = allocations_in(|| {
+    let (n, _, ()) = counted(|| {
         let mut v = vec![1u64]; // alloc, capacity 1
         v.push(2); // realloc
         std::hint::black_box(&v);
@@ -194,7 +151,7 @@ fn the_counter_sees_allocations() {
     assert_eq!(n, 2);
     // A fresh workspace does allocate: the counter sees the builder too.
     let sys = wagon();
-    let (n, ws) = allocations_in(|| sys.workspace());
+    let (n, _, ws) = counted(|| sys.workspace());
     drop(ws);
     assert!(n > 0);
 }
@@ -233,7 +190,7 @@ fn accelerations_do_not_allocate() {
     let (t, q, qd) = wagon_state(0);
     sys.accelerations(&mut ws, t, &q, &qd)
         .expect("accelerations");
-    let (n, ()) = allocations_in(|| {
+    let (n, _, ()) = counted(|| {
         for k in 1..=100 {
             let (t, q, qd) = wagon_state(k);
             sys.accelerations(&mut ws, t, &q, &qd)

@@ -4,66 +4,11 @@
 //! global allocator, as in `alloc_counting.rs`); the sparse-only workspace
 //! has no dense n x n buffers; and sparse q'' equals the dense one.
 
-use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
-use std::cell::Cell;
-
+use ferrovia_alloc_count::{Counting, counted};
 use ferrovia_eom::{EomError, System};
-
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-    /// Live bytes: allocated minus freed.
-    static BYTES: Cell<isize> = const { Cell::new(0) };
-}
-
-fn bump(bytes: usize) {
-    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-    let _ = BYTES.try_with(|c| c.set(c.get() + bytes as isize));
-}
-
-fn freed(bytes: usize) {
-    let _ = BYTES.try_with(|c| c.set(c.get() - bytes as isize));
-}
-
-// SAFETY: forwards every call to the system allocator; only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump(layout.size());
-        // SAFETY: same contract as the caller's.
-        unsafe { SystemAlloc.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump(layout.size());
-        // SAFETY: same contract as the caller's.
-        unsafe { SystemAlloc.alloc_zeroed(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        freed(layout.size());
-        // SAFETY: same contract as the caller's.
-        unsafe { SystemAlloc.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump(new_size);
-        freed(layout.size());
-        // SAFETY: same contract as the caller's.
-        unsafe { SystemAlloc.realloc(ptr, layout, new_size) }
-    }
-}
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-/// (allocations, change of live bytes) on this thread while running `f`.
-fn counted<R>(f: impl FnOnce() -> R) -> (usize, isize, R) {
-    let (a0, b0) = (ALLOCATIONS.with(Cell::get), BYTES.with(Cell::get));
-    let r = f();
-    (
-        ALLOCATIONS.with(Cell::get) - a0,
-        BYTES.with(Cell::get) - b0,
-        r,
-    )
-}
 
 fn train(n_wagons: usize) -> System {
     let path =

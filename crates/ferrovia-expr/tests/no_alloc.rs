@@ -1,54 +1,11 @@
 //! `Expr::eval` runs inside the integrator's right-hand side and must not
 //! allocate. A counting global allocator proves it.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
+use ferrovia_alloc_count::{Counting, allocations};
 use ferrovia_expr::{Expr, Symbol, UserFn, parse};
-
-struct Counting;
-
-thread_local! {
-    // Const-initialized and without destructor: touching it never allocates.
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn bump() {
-    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-}
-
-// SAFETY: forwards to the system allocator; only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-/// Allocations made on this thread while running `f`.
-fn allocations_in(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(Cell::get);
-    f();
-    ALLOCATIONS.with(Cell::get) - before
-}
 
 fn user(id: usize, order: u8, a: &[f64]) -> f64 {
     match (id, order) {
@@ -98,7 +55,7 @@ fn eval_does_not_allocate() {
     let mut bufs: Vec<Vec<f64>> = exprs.iter().map(|e| vec![0.0; e.node_count()]).collect();
 
     let mut sum = 0.0;
-    let n = allocations_in(|| {
+    let n = allocations(|| {
         for i in 0..2000 {
             let q = [
                 0.5 + (i as f64) * 1e-3,
@@ -115,7 +72,7 @@ fn eval_does_not_allocate() {
     assert_eq!(n, 0, "eval allocated {n} times");
 
     // The counter does see allocations.
-    let n = allocations_in(|| {
+    let n = allocations(|| {
         std::hint::black_box(vec![1u8; 10]);
     });
     assert_eq!(n, 1);
