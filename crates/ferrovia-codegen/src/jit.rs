@@ -13,8 +13,11 @@
 //! [`UserFunctions`]; so M and F are the generated module's, bit for bit
 //! (asserted in the tests).
 
+use std::any::Any;
+use std::cell::RefCell;
 use std::collections::{HashMap, HashSet};
 use std::ffi::c_void;
+use std::panic::AssertUnwindSafe;
 
 use cranelift_codegen::ir::condcodes::FloatCC;
 use cranelift_codegen::ir::immediates::Ieee64;
@@ -175,7 +178,8 @@ impl Compiled {
     /// [`compile_sparse`]. Every entry is written, nothing is allocated.
     ///
     /// # Panics
-    /// If a slice's length does not match n ([`Compiled::m_len`] for `m`).
+    /// If a slice's length does not match n ([`Compiled::m_len`] for `m`);
+    /// with a user function's panic, once the compiled code has returned.
     pub fn evaluate(
         &self,
         t: f64,
@@ -211,12 +215,14 @@ impl Compiled {
                 )
             }
         }
+        resume_caught_panic();
     }
 
     /// Every element output at (t, q, q', q'') (the trace's order).
     ///
     /// # Panics
-    /// If a slice's length does not match n, or `out` the number of outputs.
+    /// If a slice's length does not match n, or `out` the number of
+    /// outputs; with a user function's panic, as [`Compiled::evaluate`].
     pub fn outputs(
         &self,
         t: f64,
@@ -249,6 +255,7 @@ impl Compiled {
                 )
             }
         }
+        resume_caught_panic();
     }
 }
 
@@ -1011,6 +1018,35 @@ mod libm {
     }
 }
 
+thread_local! {
+    /// A panic caught in a user-function callback. Unwinding cannot cross
+    /// the compiled frames (it would abort the process), so the callback
+    /// returns NaN, and `evaluate`/`outputs` resume the panic once the
+    /// compiled code has returned: the caller sees the panic the
+    /// interpreter would have raised.
+    static CAUGHT: RefCell<Option<Box<dyn Any + Send>>> = const { RefCell::new(None) };
+}
+
+/// `f()`, or `fallback` with the panic kept for [`resume_caught_panic`].
+fn guarded<R>(fallback: R, f: impl FnOnce() -> R) -> R {
+    std::panic::catch_unwind(AssertUnwindSafe(f)).unwrap_or_else(|payload| {
+        CAUGHT.with(|c| {
+            // The first panic of an evaluation is the one to report.
+            let mut c = c.borrow_mut();
+            if c.is_none() {
+                *c = Some(payload);
+            }
+        });
+        fallback
+    })
+}
+
+fn resume_caught_panic() {
+    if let Some(payload) = CAUGHT.with(|c| c.borrow_mut().take()) {
+        std::panic::resume_unwind(payload);
+    }
+}
+
 /// The host side of every import.
 fn symbols() -> Vec<(String, *const u8)> {
     type F1 = extern "C" fn(f64) -> f64;
@@ -1056,13 +1092,20 @@ fn symbols() -> Vec<(String, *const u8)> {
         let user = unsafe { &*user.cast::<&dyn UserFunctions>() };
         let args = [a0, a1];
         let arity = usize::try_from(arity).unwrap_or(2).clamp(1, 2);
-        user.call(id as usize, order as u8, &args[..arity])
+        guarded(f64::NAN, || {
+            user.call(id as usize, order as u8, &args[..arity])
+        })
     }
     extern "C" fn user_orders(user: *const c_void, id: i64, x: f64, out: *mut f64, count: i64) {
         let user = unsafe { &*user.cast::<&dyn UserFunctions>() };
         // SAFETY: `out` is the compiled function's stack slot of `count` f64.
         let out = unsafe { std::slice::from_raw_parts_mut(out, count as usize) };
-        user.call_orders(id as usize, x, out);
+        if guarded(true, || {
+            user.call_orders(id as usize, x, out);
+            false
+        }) {
+            out.fill(f64::NAN);
+        }
     }
     /// Both at one argument, as the generated module's `sin_cos()` (which
     /// LLVM turns into one C `sincos`).

@@ -80,6 +80,43 @@ proptest! {
     }
 }
 
+/// A user function that panics (function `id` only): the panic reaches
+/// the caller of `evaluate` and `outputs`, as the interpreter's would,
+/// instead of aborting the process inside the compiled frames; the
+/// compiled model then evaluates normally. Function 0 is called through
+/// `call_orders`, function 1 (two arguments) through `call`.
+#[test]
+fn a_user_functions_panic_reaches_the_caller() {
+    struct Failing(usize);
+    impl UserFunctions for Failing {
+        fn call(&self, id: usize, order: u8, args: &[f64]) -> f64 {
+            if id == self.0 {
+                panic!("no table entry for function {id}");
+            }
+            ReferenceUser.call(id, order, args)
+        }
+    }
+    let tr = ferrovia_codegen::reference::user_functions();
+    let native = compiled(&tr);
+    let (q, qd, qdd) = ([0.1, 0.2], [0.3, -0.4], [1.0, 2.0]);
+    for id in [0, 1] {
+        let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            by_native(&native, &Failing(id), 1.0, &q, &qd, &qdd)
+        }));
+        let message = caught
+            .err()
+            .and_then(|p| p.downcast_ref::<String>().cloned());
+        assert_eq!(
+            message.as_deref(),
+            Some(format!("no table entry for function {id}").as_str())
+        );
+        let (mf, out) = by_tape(&tr, &ReferenceUser, 1.0, &q, &qd, &qdd);
+        let (nmf, nout) = by_native(&native, &ReferenceUser, 1.0, &q, &qd, &qdd);
+        assert_all_close("M, F after the panic", &nmf, &mf);
+        assert_all_close("outputs after the panic", &nout, &out);
+    }
+}
+
 /// One compiled model evaluated from several threads at once gives each
 /// thread the single-threaded result.
 #[test]
