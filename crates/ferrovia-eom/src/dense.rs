@@ -105,6 +105,77 @@ const SMALL_LU: usize = 16;
 /// x. A zero pivot is skipped, leaving a non-finite x and a zero diagonal
 /// entry for the caller's checks.
 fn lu_solve_small(a: &mut [f64], n: usize, b: &mut [f64]) {
+    // One copy per size over fixed-size columns: the compiler knows n,
+    // unrolls the short loops and drops the bounds checks (3x fewer
+    // instructions for 7 x 7). The same operations in the same order as
+    // the general loop: the same bits.
+    macro_rules! by_size {
+        ($($k:literal)*) => {
+            match n {
+                $($k => lu_fixed::<$k>(a, b),)*
+                _ => lu_solve(a, n, b),
+            }
+        };
+    }
+    by_size!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+}
+
+/// [`lu_solve`] for n = N, on the columns of `a` as arrays.
+fn lu_fixed<const N: usize>(a: &mut [f64], b: &mut [f64]) {
+    let (cols, _) = a.as_chunks_mut::<N>();
+    let (Some(cols), Some(b)) = (cols.get_mut(..N), b.get_mut(..N)) else {
+        return;
+    };
+    for k in 0..N {
+        let mut p = k;
+        let mut best = cols[k][k].abs();
+        for (i, v) in cols[k].iter().enumerate().skip(k + 1) {
+            if v.abs() > best {
+                best = v.abs();
+                p = i;
+            }
+        }
+        if p != k {
+            for col in cols.iter_mut() {
+                col.swap(k, p);
+            }
+            b.swap(k, p);
+        }
+        let pivot = cols[k][k];
+        if pivot == 0.0 {
+            continue;
+        }
+        let inv = 1.0 / pivot;
+        for l in &mut cols[k][k + 1..] {
+            *l *= inv;
+        }
+        let lk = cols[k];
+        for col in cols[k + 1..].iter_mut() {
+            let u = col[k];
+            if u != 0.0 {
+                for i in k + 1..N {
+                    col[i] -= lk[i] * u;
+                }
+            }
+        }
+        let bk = b[k];
+        if bk != 0.0 {
+            for i in k + 1..N {
+                b[i] -= lk[i] * bk;
+            }
+        }
+    }
+    for k in (0..N).rev() {
+        b[k] /= cols[k][k];
+        let bk = b[k];
+        for i in 0..k {
+            b[i] -= cols[k][i] * bk;
+        }
+    }
+}
+
+/// The general loop of [`lu_solve_small`], any n.
+fn lu_solve(a: &mut [f64], n: usize, b: &mut [f64]) {
     for k in 0..n {
         let mut p = k;
         let mut best = a[k * n + k].abs();
@@ -161,7 +232,37 @@ fn lu_solve_small(a: &mut [f64], n: usize, b: &mut [f64]) {
 
 #[cfg(test)]
 mod tests {
-    use super::{Blocks, DenseLu, lu_solve_small};
+    use super::{Blocks, DenseLu, lu_solve, lu_solve_small};
+
+    /// The per-size copies give the general loop's bits, with and without
+    /// row exchanges, on every size they serve.
+    #[test]
+    fn fixed_size_lu_equals_the_general_loop() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for n in 1..=16 {
+            for dominant in [true, false] {
+                let mut a: Vec<f64> = (0..n * n).map(|_| next()).collect();
+                if dominant {
+                    for i in 0..n {
+                        a[i * n + i] += n as f64;
+                    }
+                }
+                let b: Vec<f64> = (0..n).map(|_| next()).collect();
+                let (mut a1, mut b1, mut a2, mut b2) = (a.clone(), b.clone(), a, b);
+                lu_solve_small(&mut a1, n, &mut b1);
+                lu_solve(&mut a2, n, &mut b2);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&b1), bits(&b2), "x, n = {n}");
+                assert_eq!(bits(&a1), bits(&a2), "LU, n = {n}");
+            }
+        }
+    }
 
     /// Against x known in advance, on matrices that need row exchanges
     /// (zero and tiny leading entries) and on a non-symmetric one.
@@ -417,11 +518,8 @@ impl Blocks {
             let s = cs.len();
             let (a, b) = (&mut a[..s * s], &mut b[..s]);
             for (e, &slot) in a.iter_mut().zip(&self.gather[g..g + s * s]) {
-                *e = if slot == NONE {
-                    0.0
-                } else {
-                    values[slot as usize]
-                };
+                // NONE is never an index: a structural zero.
+                *e = values.get(slot as usize).copied().unwrap_or(0.0);
             }
             g += s * s;
             for (bi, &c) in b.iter_mut().zip(cs) {

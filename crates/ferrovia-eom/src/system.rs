@@ -1082,11 +1082,16 @@ impl System {
         }
         // Residual |M q'' - F| against the scale of the terms (CSR rows of M).
         let (mut res, mut scale) = (0.0f64, 0.0f64);
-        for (i, row) in ws.m_sparse.outer_iterator().enumerate() {
-            let (mut r, mut s) = (-ws.f[i], ws.f[i].abs());
-            for (j, &v) in row.iter() {
-                r += v * ws.qdd[j];
-                s += (v * ws.qdd[j]).abs();
+        let m = &ws.m_sparse;
+        let indptr = m.indptr();
+        let (indptr, indices, values) = (indptr.raw_storage(), m.indices(), m.data());
+        let (f, x) = (ws.f.as_slice(), ws.qdd.as_slice());
+        for (&fi, row) in f.iter().zip(indptr.windows(2)) {
+            let (mut r, mut s) = (-fi, fi.abs());
+            for (&j, &v) in indices[row[0]..row[1]].iter().zip(&values[row[0]..row[1]]) {
+                let term = v * x.get(j).copied().unwrap_or(f64::NAN);
+                r += term;
+                s += term.abs();
             }
             res = res.max(r.abs());
             scale = scale.max(s);
