@@ -10,41 +10,18 @@
 //! --toggle-collect='*evaluate_sparse*'` counts the cache lines one
 //! evaluation reads per wagon.
 
-use ferrovia_eom::System;
+#[path = "../benches/freight/train.rs"]
+#[allow(dead_code)]
+mod freight;
 
 fn main() {
     let mut args = std::env::args().skip(1);
     let mut arg = |default: usize| args.next().and_then(|a| a.parse().ok()).unwrap_or(default);
     let (n_wagons, calls) = (arg(100), arg(100));
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../models/freight-train.yaml"
-    );
-    let (model, _) = ferrovia_model::load_model(
-        std::path::Path::new(path),
-        &[("n_wagons".into(), n_wagons as f64)],
-    )
-    .unwrap_or_else(|r| panic!("{}", r.render()));
-    let system = System::new(&model).expect("system");
+    let system = freight::train(n_wagons);
     let mut ws = system.sparse_workspace();
-    let n = system.n();
     // The bench's state: braking at about 20 m/s, couplers engaged.
-    let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
-    for (i, c) in system.coordinates().iter().enumerate() {
-        let w = i as f64 / 7.0;
-        match c.rsplit('.').next() {
-            Some("x") => {
-                q[i] = 0.02 * (w * 1.7).sin();
-                qd[i] = 20.0 + 0.1 * w.cos();
-            }
-            Some("phik1") => qd[i] = 19.9 / 0.46,
-            Some("phik2") => qd[i] = 19.9 / 0.455,
-            _ => {
-                q[i] = 1e-4 * (w + i as f64).sin();
-                qd[i] = 1e-3 * (w - i as f64).cos();
-            }
-        }
-    }
+    let (q, qd) = freight::state(&system);
     let mut sum = 0.0;
     let start = std::time::Instant::now();
     for _ in 0..calls {
