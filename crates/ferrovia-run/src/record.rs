@@ -1,6 +1,7 @@
 //! Time series of a run: written to CSV as they come (so a run that stops
 //! midway keeps what it computed) and kept in memory for the summary and plots.
 
+use std::collections::HashMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
@@ -16,6 +17,9 @@ use crate::RunError;
 pub struct Channels {
     /// Recorded channels, in column order.
     pub names: Vec<String>,
+    /// Column of each name (a train records tens of thousands of
+    /// channels; the summary looks many of them up).
+    columns: HashMap<String, usize>,
     /// Position of each recorded channel in the full row; None: all are recorded.
     keep: Option<Vec<usize>>,
     n: usize,
@@ -95,8 +99,14 @@ impl Channels {
         if let Some(keep) = &keep {
             names = keep.iter().map(|&k| names[k].clone()).collect();
         }
+        let columns = names
+            .iter()
+            .enumerate()
+            .map(|(k, n)| (n.clone(), k))
+            .collect();
         Channels {
             names,
+            columns,
             keep,
             n: system.n(),
             n_outputs,
@@ -105,7 +115,7 @@ impl Channels {
     }
 
     pub fn index(&self, name: &str) -> Option<usize> {
-        self.names.iter().position(|n| n == name)
+        self.columns.get(name).copied()
     }
 
     /// Fills `row` with the recorded channels from the last evaluation in

@@ -1,6 +1,6 @@
 //! The JSON summary of a run and the standard plots.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashSet};
 use std::path::Path;
 
 use ferrovia_eom::System;
@@ -67,6 +67,7 @@ pub struct Family {
 /// Families among recorded channels: `BASE{i}.QUANTITY` for i = 1..k,
 /// k >= 3, where `BASE{i}` is an element. Key `BASE{i}.QUANTITY`.
 pub(crate) fn families(names: &[String], elements: &[&str]) -> BTreeMap<String, Vec<String>> {
+    let elements: HashSet<&str> = elements.iter().copied().collect();
     let mut found: BTreeMap<(String, String), BTreeMap<usize, String>> = BTreeMap::new();
     for name in names {
         let Some((element, quantity)) = name.rsplit_once('.') else {
@@ -273,7 +274,7 @@ impl RunSummary {
             let (mut max, mut min) = (Vec::new(), Vec::new());
             let (mut max_abs, mut member, mut at) = (0.0f64, 0, 0.0);
             for (k, c) in channels.iter().enumerate() {
-                let e = rec.column(c).and_then(|y| extreme(&t, &y));
+                let e = self.extremes.get(c).copied();
                 let e = e.unwrap_or(Extreme {
                     min: f64::NAN,
                     t_min: 0.0,
