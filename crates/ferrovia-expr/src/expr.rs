@@ -202,14 +202,18 @@ fn same_tree(x: &Expr, y: &Expr, a: Id, b: Id, map: &mut HashMap<Id, Id>) -> boo
 /// constructors, so every expression built through it is folded.
 pub(crate) struct Builder {
     nodes: Vec<Node>,
-    map: HashMap<Node, Id>,
+    /// Hash-consing: every node built is looked up here. A model of 1000
+    /// wagons interns millions of nodes, and SipHash was a fifth of its
+    /// start-up; foldhash is several times cheaper and still seeded per
+    /// process.
+    map: HashMap<Node, Id, foldhash::fast::RandomState>,
 }
 
 impl Builder {
     pub(crate) fn new() -> Self {
         Builder {
             nodes: Vec::new(),
-            map: HashMap::new(),
+            map: HashMap::default(),
         }
     }
 
