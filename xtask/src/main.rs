@@ -5,8 +5,9 @@
 //! - `codegen`: writes the generated modules of `crates/ferrovia-codegen/generated/`
 //!   from their traces ([`codegen`]).
 //! - `codegen --check`: fails when one of them is stale.
-//! - `bench`: runs every benchmark case of [`bench::CASES`] (criterion) and
-//!   writes `BENCHMARKS.md` from criterion's estimates.
+//! - `bench`: runs every benchmark case: a and b ([`bench::CASES`],
+//!   criterion), d (the URDF robots) and c (`bench-train`), and writes
+//!   `BENCHMARKS.md` from criterion's estimates: one command for all of it.
 //! - `bench --report-only`: writes `BENCHMARKS.md` from the last run's estimates.
 //! - `bench-train [--report-only]`: benchmark case c (freight train, sparse,
 //!   N = 1..1000, [`case_c`]); rewrites only its section of `BENCHMARKS.md`
