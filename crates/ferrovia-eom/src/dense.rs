@@ -122,9 +122,14 @@ fn lu_solve_small(a: &mut [f64], n: usize, b: &mut [f64]) {
 
 /// [`lu_solve`] for n = N, on the columns of `a` as arrays.
 fn lu_fixed<const N: usize>(a: &mut [f64], b: &mut [f64]) {
+    if a.len() < N * N || b.len() < N {
+        // Too short for n = N: the general loop fails on the first index
+        // out of bounds, as before, instead of returning b unsolved.
+        return lu_solve(a, N, b);
+    }
     let (cols, _) = a.as_chunks_mut::<N>();
     let (Some(cols), Some(b)) = (cols.get_mut(..N), b.get_mut(..N)) else {
-        return;
+        unreachable!("lengths checked above");
     };
     for k in 0..N {
         let mut p = k;
@@ -233,6 +238,14 @@ fn lu_solve(a: &mut [f64], n: usize, b: &mut [f64]) {
 #[cfg(test)]
 mod tests {
     use super::{Blocks, DenseLu, lu_solve, lu_solve_small};
+
+    /// A matrix too short for its n panics (index out of bounds) instead
+    /// of leaving b unsolved.
+    #[test]
+    #[should_panic(expected = "out of bounds")]
+    fn a_short_matrix_is_refused() {
+        lu_solve_small(&mut [2.0, 0.0, 0.0], 2, &mut [1.0, 1.0]);
+    }
 
     /// The per-size copies give the general loop's bits, with and without
     /// row exchanges, on every size they serve.
