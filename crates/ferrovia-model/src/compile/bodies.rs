@@ -71,13 +71,9 @@ impl Cx<'_> {
         if inertia.iter().flatten().all(|x| x.is_finite()) {
             self.check_inertia(&inertia, &joint, &s.name, &ip);
         }
-        if [mass, ixx, iyy, izz, ixy, ixz, iyz]
-            .iter()
-            .any(|x| x.is_nan())
-            || cg.iter().any(|x| x.is_nan())
-        {
-            return None;
-        }
+        // A NaN here was reported where it came from (or comes from a
+        // poisoned parameter): the body stays, so that the elements on it
+        // are still checked, and the model is refused for that error.
         Some(Body {
             name: s.name.clone(),
             mass,
@@ -158,9 +154,14 @@ impl Cx<'_> {
             J::Fixed => JointKind::Fixed,
             J::Prismatic { axis, coordinate } | J::Revolute { axis, coordinate } => {
                 let rev = matches!(j, J::Revolute { .. });
-                let a = self.vec3(axis, &format!("{path}.axis"), params);
-                let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-                if norm.is_nan() || norm <= 0.0 {
+                let mut a = self.vec3(axis, &format!("{path}.axis"), params);
+                let mut norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+                if norm.is_nan() {
+                    // Reported where it came from: a stand-in axis keeps the
+                    // coordinate and the checks after it (the model is refused).
+                    (a, norm) = ([1.0, 0.0, 0.0], 1.0);
+                }
+                if norm <= 0.0 {
                     self.push(
                         Diagnostic::error(format!("{path}.axis"), "joint axis has zero length")
                             .expected("a non-zero direction such as [0, 0, 1]"),

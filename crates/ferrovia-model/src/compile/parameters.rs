@@ -3,6 +3,11 @@
 use super::*;
 
 impl Cx<'_> {
+    /// Every parameter's value; one that fails (bad syntax, unknown name,
+    /// cycle, not finite) is reported once and *poisoned*: it reads as NaN
+    /// ([`POISONED`]), and every value that uses it is dropped silently
+    /// ([`Cx::eval_ast`]), so the rest of the file is still checked without
+    /// a cascade of consequences.
     pub(super) fn parameters(
         &mut self,
         doc: &Document,
@@ -28,7 +33,7 @@ impl Cx<'_> {
         // Parse and find dependencies.
         let mut asts: BTreeMap<String, Ast> = BTreeMap::new();
         let mut deps: BTreeMap<String, Vec<String>> = BTreeMap::new();
-        let mut ok = true;
+        let mut values: BTreeMap<String, f64> = BTreeMap::new();
         for (name, v) in &sources {
             let path = format!("parameters.{name}");
             if !is_identifier(name) {
@@ -37,12 +42,13 @@ impl Cx<'_> {
                         .expected("letters, digits and `_`, starting with a letter")
                         .hint("parameter names are used in expressions: rename it, e.g. `m_car`"),
                 );
-                ok = false;
+                values.insert(name.clone(), POISONED);
                 continue;
             }
             match self.parse_value(v, &path) {
                 Some(ast) => {
                     let mut d: Vec<String> = Vec::new();
+                    let mut known = true;
                     for (var, span) in ast.variables() {
                         if var == "pi" && !sources.contains_key("pi") {
                             continue;
@@ -66,28 +72,31 @@ impl Cx<'_> {
                                 .hint(hint)
                                 .at(loc),
                             );
-                            ok = false;
+                            known = false;
                         } else if !d.contains(&var) {
                             d.push(var);
                         }
                     }
-                    deps.insert(name.clone(), d);
-                    asts.insert(name.clone(), ast);
+                    if known {
+                        deps.insert(name.clone(), d);
+                        asts.insert(name.clone(), ast);
+                    } else {
+                        values.insert(name.clone(), POISONED);
+                    }
                 }
-                None => ok = false,
+                None => {
+                    values.insert(name.clone(), POISONED);
+                }
             }
         }
-        if !ok {
-            return None;
-        }
-        // Topological order with cycle detection.
-        let mut values: BTreeMap<String, f64> = BTreeMap::new();
+        // Topological order with cycle detection; a parameter that fails is
+        // poisoned, and so is every one that depends on it (reported once).
         let mut state: HashMap<String, u8> = HashMap::new(); // 1 visiting, 2 done
         let names: Vec<String> = asts.keys().cloned().collect();
         for name in &names {
             let mut stack: Vec<String> = Vec::new();
             if !self.visit_param(name, &deps, &asts, &mut state, &mut stack, &mut values) {
-                return None;
+                values.entry(name.clone()).or_insert(POISONED);
             }
         }
         Some(values)
@@ -104,7 +113,7 @@ impl Cx<'_> {
         values: &mut BTreeMap<String, f64>,
     ) -> bool {
         match state.get(name) {
-            Some(2) => return true,
+            Some(2) => return !is_poisoned(values.get(name)),
             Some(1) => {
                 let start = stack.iter().position(|s| s == name).unwrap_or(0);
                 let mut cycle: Vec<String> = stack[start..].to_vec();
@@ -113,30 +122,42 @@ impl Cx<'_> {
                     Diagnostic::error(format!("parameters.{name}"), format!("parameters depend on each other in a cycle: {}", cycle.join(" -> ")))
                         .hint("give one of them a number, or an expression of parameters outside the cycle"),
                 );
+                // Every member of the cycle is poisoned: reported once, here.
+                for member in &cycle {
+                    values.insert(member.clone(), POISONED);
+                    state.insert(member.clone(), 2);
+                }
                 return false;
             }
             _ => {}
         }
+        if values.contains_key(name) {
+            // Already poisoned before evaluation (bad name, syntax, unknown name).
+            state.insert(name.to_string(), 2);
+            return !is_poisoned(values.get(name));
+        }
         state.insert(name.to_string(), 1);
         stack.push(name.to_string());
+        let mut ok = true;
         for d in deps.get(name).map(Vec::as_slice).unwrap_or(&[]) {
             if !self.visit_param(d, deps, asts, state, stack, values) {
-                return false;
+                ok = false;
             }
         }
         stack.pop();
+        if state.get(name) == Some(&2) {
+            // Poisoned as a member of a cycle found below it.
+            return false;
+        }
         state.insert(name.to_string(), 2);
         let path = format!("parameters.{name}");
-        let Some(ast) = asts.get(name) else {
-            return false;
+        let value = match (ok, asts.get(name)) {
+            (true, Some(ast)) => self.eval_ast(ast, None, &path, values),
+            // A dependency failed: a consequence, not reported again.
+            _ => None,
         };
-        match self.eval_ast(ast, None, &path, values) {
-            Some(v) => {
-                values.insert(name.to_string(), v);
-                true
-            }
-            None => false,
-        }
+        values.insert(name.to_string(), value.unwrap_or(POISONED));
+        value.is_some()
     }
 
     pub(super) fn parse_value(&mut self, v: &Value, path: &str) -> Option<Ast> {
@@ -178,6 +199,14 @@ impl Cx<'_> {
         path: &str,
         env: &BTreeMap<String, f64>,
     ) -> Option<f64> {
+        if ast
+            .variables()
+            .iter()
+            .any(|(name, _)| is_poisoned(env.get(name)))
+        {
+            // Uses a parameter already reported: no second diagnostic.
+            return None;
+        }
         let compiled = Expr::compile(
             ast,
             &|name: &str| env.get(name).map(|v| Symbol::Const(*v)),
@@ -241,6 +270,15 @@ impl Cx<'_> {
             self.num(&v[2], &format!("{path}[2]"), env),
         ]
     }
+}
+
+/// The value of a parameter that failed to evaluate (already reported):
+/// NaN, which no evaluated parameter holds (each is checked finite).
+pub(super) const POISONED: f64 = f64::NAN;
+
+/// Whether a parameter's value is [`POISONED`].
+pub(super) fn is_poisoned(v: Option<&f64>) -> bool {
+    v.is_some_and(|x| x.is_nan())
 }
 
 /// Replaces byte positions `at N` in an expression parser message by file

@@ -64,6 +64,9 @@ impl Cx<'_> {
                 continue;
             };
             let count = self.num(&inst.count, &format!("{ipath}.count"), params);
+            if count.is_nan() {
+                continue; // reported where it came from (a poisoned parameter)
+            }
             if !(count.is_finite() && count >= 0.0 && count.fract() == 0.0) {
                 self.push(
                     Diagnostic::error(

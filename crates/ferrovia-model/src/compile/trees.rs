@@ -106,7 +106,9 @@ impl Cx<'_> {
             {
                 let a = self.vec3(a, &format!("{path}.axis"), params);
                 let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-                if norm.is_nan() || norm <= 0.0 {
+                if norm.is_nan() {
+                    // Reported where it came from; the default axis stands in.
+                } else if norm <= 0.0 {
                     self.push(
                         Diagnostic::error(format!("{path}.axis"), "joint axis has zero length")
                             .expected("a non-zero direction such as [0, 0, 1]"),
@@ -227,7 +229,7 @@ impl Cx<'_> {
         }
         for (i, b) in bodies.iter().enumerate() {
             let Some(t) = &b.tree else { continue };
-            if t.motion != TreeMotion::Fixed && (carried[i].is_nan() || carried[i] <= 0.0) {
+            if t.motion != TreeMotion::Fixed && carried[i] <= 0.0 {
                 self.push(
                     Diagnostic::error(format!("{}.mass", flat[i].path), format!("joint `{}` moves no mass: body `{}` and everything after it are massless", t.name, b.name))
                         .expected("a mass > 0 kg on this body or one of its descendants")

@@ -1,0 +1,136 @@
+//! Issue 14, point 5: one run reports every independent mistake of a file.
+//! A parameter that fails is reported once and poisoned; the checks after
+//! it go on, and only what follows from the poisoned parameter is silent.
+
+use ferrovia_model::{Report, compile, load_str};
+
+/// Errors of `text` as (document path, line) pairs, in report order.
+fn errors(text: &str) -> (Vec<(String, u32)>, Report) {
+    let loaded = load_str("m.yaml", text)
+        .map_err(|r| r.render())
+        .expect("loads");
+    let report = match compile(&loaded, &[]) {
+        Err(r) => r,
+        Ok(_) => panic!("accepted"),
+    };
+    let e = report
+        .errors()
+        .map(|d| (d.path.clone(), d.loc.map_or(0, |l| l.line)))
+        .collect();
+    (e, report)
+}
+
+/// Three independent mistakes: a parameter with an unknown name (used by the
+/// car's mass and the spring's preload: both consequences stay silent), an
+/// element on an unknown body, and an inertia that is not positive definite.
+const THREE_MISTAKES: &str = r#"version: 1
+name: three mistakes
+parameters:
+  m_car: 2.0e4 * scale
+  k_s: 1.0e6
+coordinates: [z, zk]
+bodies:
+  - name: car
+    mass: m_car
+    inertia: { ixx: 3.0e4, iyy: 3.0e5, izz: 3.0e5 }
+    joint: { kind: map, z: z }
+  - name: axle
+    mass: 1200
+    inertia: { ixx: 100, iyy: 100, izz: 100, ixy: 500 }
+    joint: { kind: map, z: zk, ry: zk }
+elements:
+  - name: primary
+    kind: spring_damper
+    first: car
+    second: axel
+    stiffness: [0, 0, k_s]
+    preload: [0, 0, m_car*9.81]
+  - name: track
+    kind: spring_damper
+    first: axle
+    second: ground
+    stiffness: [0, 0, k_s]
+"#;
+
+#[test]
+fn issue_14_three_independent_mistakes_are_all_reported() {
+    let (errors, report) = errors(THREE_MISTAKES);
+    assert_eq!(
+        errors,
+        [
+            ("parameters.m_car".to_string(), 4),
+            ("bodies[1].inertia".to_string(), 14),
+            ("elements[0].second".to_string(), 20),
+        ],
+        "{}",
+        report.render()
+    );
+    let rendered = report.render();
+    assert!(rendered.contains("unknown name `scale` in parameter `m_car`"));
+    assert!(rendered.contains("unknown body `axel`"));
+    assert!(rendered.contains("did you mean `axle`?"));
+    assert!(rendered.contains("not positive definite"));
+}
+
+/// A parameter that depends on a failed one is poisoned too, silently; a
+/// parameter that does not is evaluated and its own mistake reported.
+#[test]
+fn issue_14_poison_spreads_through_parameters_only_where_used() {
+    let text = r#"version: 1
+name: chain
+parameters:
+  a: 1/
+  b: 2*a
+  c: b + 1
+  d: 0/0
+  e: 3
+coordinates: [z]
+bodies:
+  - name: mass
+    mass: c
+    joint: { kind: map, z: z }
+  - name: other
+    mass: -e
+    joint: { kind: map, z: z }
+elements:
+  - { name: spring, kind: spring_damper, first: mass, second: ground, stiffness: [0, 0, d] }
+"#;
+    let (errors, report) = errors(text);
+    let paths: Vec<&str> = errors.iter().map(|(p, _)| p.as_str()).collect();
+    assert_eq!(
+        paths,
+        ["parameters.a", "parameters.d", "bodies[1].mass"],
+        "{}",
+        report.render()
+    );
+}
+
+/// Members of a cycle are reported once (as before), and a parameter outside
+/// the cycle that uses none of them still evaluates: a later mistake that
+/// uses it is found.
+#[test]
+fn issue_14_cycle_does_not_stop_the_rest() {
+    let text = r#"version: 1
+name: cycle
+parameters:
+  l1: l2 - 1
+  l2: l1 + 1
+  m: -10
+coordinates: [z]
+bodies:
+  - name: mass
+    mass: m
+    joint: { kind: map, z: z + l1 }
+elements:
+  - { name: spring, kind: spring_damper, first: mass, second: grund, stiffness: [0, 0, 1000] }
+"#;
+    let (errors, report) = errors(text);
+    let paths: Vec<&str> = errors.iter().map(|(p, _)| p.as_str()).collect();
+    assert_eq!(
+        paths,
+        ["parameters.l1", "bodies[0].mass", "elements[0].second"],
+        "{}",
+        report.render()
+    );
+    assert_eq!(report.render().matches("depend on each other").count(), 1);
+}
