@@ -58,8 +58,10 @@ pub(crate) struct BodyKinematics {
     terms: Box<[Term]>,
 }
 
-/// Local coordinate indices of a [`Term`] are bytes (16-byte terms).
-const MAX_BODY_COORDINATES: usize = 256;
+/// Local coordinate indices of a [`Term`] are bytes (16-byte terms); the
+/// model compiler refuses larger maps with a located diagnostic.
+const MAX_BODY_COORDINATES: usize = ferrovia_model::limits::MAX_BODY_COORDINATES;
+const _: () = assert!(MAX_BODY_COORDINATES <= 256);
 
 /// What a [`Term`] contributes.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -35,7 +35,7 @@ pub mod scenario;
 pub mod source;
 pub mod spec;
 
-pub use compile::{GROUND, compile, compile_scenario, glob_match};
+pub use compile::{GROUND, ModelPaths, compile, compile_scenario, compile_with_paths, glob_match};
 pub use diagnostic::{Diagnostic, Report, Severity, elide, pad_left, pad_right, shown_name};
 pub use load::{Loaded, limits, load_file, load_str};
 pub use model::*;

@@ -134,3 +134,31 @@ elements:
     );
     assert_eq!(report.render().matches("depend on each other").count(), 1);
 }
+
+/// A body map over `n` coordinates, summed in groups (expressions nest at
+/// most 256 levels).
+fn long_map(n: usize) -> String {
+    let names: Vec<String> = (0..n).map(|i| format!("q{i}")).collect();
+    let groups: Vec<String> = names
+        .chunks(16)
+        .map(|g| format!("({})", g.join(" + ")))
+        .collect();
+    format!(
+        "version: 1\nname: long\ncoordinates: [{}]\nbodies:\n  - name: beam\n    mass: 1000\n    joint: {{ kind: map, z: {} }}\n",
+        names.join(", "),
+        groups.join(" + ")
+    )
+}
+
+/// `System::new` refuses a body map over more than 256 coordinates; the
+/// compiler now refuses it first, located, and accepts the limit itself.
+#[test]
+fn issue_14_body_coordinate_limit_both_sides() {
+    let limit = ferrovia_model::limits::MAX_BODY_COORDINATES;
+    let loaded = load_str("m.yaml", &long_map(limit)).expect("loads");
+    compile(&loaded, &[])
+        .map_err(|r| r.render())
+        .expect("the limit itself is accepted");
+    let (errors, _) = errors(&long_map(limit + 1));
+    assert_eq!(errors, [("bodies[0].joint".to_string(), 7)]);
+}

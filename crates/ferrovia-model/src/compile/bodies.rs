@@ -67,6 +67,20 @@ impl Cx<'_> {
             functions,
             n,
         )?;
+        let n_used = joint.coordinates(n).len();
+        if n_used > limits::MAX_BODY_COORDINATES {
+            self.push(
+                Diagnostic::error(
+                    format!("{p}.joint"),
+                    format!("the joint of body `{}` depends on {n_used} coordinates", s.name),
+                )
+                .expected(format!(
+                    "a map of at most {} coordinates (MAX_BODY_COORDINATES)",
+                    limits::MAX_BODY_COORDINATES
+                ))
+                .hint("a body moves with a few coordinates; a long sum of coordinates belongs in several bodies or elements"),
+            );
+        }
         // Rotational inertia matters only along rotations the joint has.
         if inertia.iter().flatten().all(|x| x.is_finite()) {
             self.check_inertia(&inertia, &joint, &s.name, &ip);

@@ -1,4 +1,6 @@
-//! Plausibility warnings on the compiled bodies (unit mistakes).
+//! Checks on the compiled bodies and elements: plausibility warnings (unit
+//! mistakes) and what the equations of motion cannot take (two rigid
+//! contacts on one support).
 
 use super::*;
 
@@ -57,6 +59,59 @@ impl Cx<'_> {
                     HEAVIEST_BODY / 1e3
                 ))
                 .hint(hint),
+            );
+        }
+    }
+}
+
+impl Cx<'_> {
+    /// A rigid contact's normal force N comes from its support's Newton
+    /// equation, so no other rigid contact may load that support (its N
+    /// would feed the first's): `ferrovia_eom::EomError::SharedSupport`,
+    /// reported here once per pair, at the contact that comes second.
+    pub(super) fn support_conflicts(
+        &mut self,
+        elements: &[Element],
+        paths: &[String],
+        bodies: &[Body],
+    ) {
+        let support = |e: &Element| match &e.def {
+            ElementDef::RigidContact(d) => Some(d.support),
+            _ => None,
+        };
+        for (j, other) in elements.iter().enumerate() {
+            let Some(other_support) = support(other) else {
+                continue;
+            };
+            let loads = other.def.bodies();
+            let first = elements[..j].iter().enumerate().find_map(|(i, e)| {
+                let s = support(e)?;
+                let shared = loads.contains(&Some(s))
+                    || elements[i].def.bodies().contains(&Some(other_support));
+                shared.then_some((i, s))
+            });
+            let Some((i, s)) = first else { continue };
+            let (element, key, body) = if loads.contains(&Some(s)) {
+                let key = if other_support == s {
+                    "support"
+                } else {
+                    "wheel"
+                };
+                (&elements[i].name, key, s)
+            } else {
+                (&other.name, "support", other_support)
+            };
+            let body = bodies.get(body).map_or("?", |b| b.name.as_str());
+            let (a, b) = (&elements[i].name, &other.name);
+            self.push(
+                Diagnostic::error(
+                    format!("{}.{key}", paths[j]),
+                    format!("rigid contacts `{a}` and `{b}` both load body `{body}`, the support of `{element}`"),
+                )
+                .expected("a support body that carries one rigid contact")
+                .hint(format!(
+                    "the normal force of `{element}` comes from the Newton equation of `{body}`; a second contact on it would feed that force: give each rigid contact its own support body (a track mass under each wheel)"
+                )),
             );
         }
     }

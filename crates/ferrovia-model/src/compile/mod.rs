@@ -76,6 +76,26 @@ pub const GROUND: &str = "ground";
 ///
 /// Returns the model and its warnings, or every problem found.
 pub fn compile(loaded: &Loaded, overrides: &[(String, f64)]) -> Result<(Model, Report), Report> {
+    compile_with_paths(loaded, overrides).map(|(model, report, _)| (model, report))
+}
+
+/// Where each compiled body and element was written: its document path, to
+/// locate checks made on the compiled [`Model`] by the layers above (the
+/// element laws, ground connectivity: `ferrovia::validate`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ModelPaths {
+    /// `Model::bodies[i]` came from `bodies[i]` of this list (`bodies[2]`,
+    /// `templates.bogie.bodies[0]`, ...).
+    pub bodies: Vec<String>,
+    /// `Model::elements[i]` came from `elements[i]` of this list.
+    pub elements: Vec<String>,
+}
+
+/// [`compile`], also returning the document path of each body and element.
+pub fn compile_with_paths(
+    loaded: &Loaded,
+    overrides: &[(String, f64)],
+) -> Result<(Model, Report, ModelPaths), Report> {
     let mut cx = Cx {
         diags: Vec::new(),
         map: &loaded.map,
@@ -88,7 +108,7 @@ pub fn compile(loaded: &Loaded, overrides: &[(String, f64)]) -> Result<(Model, R
         diagnostics: once_per_template(cx.diags),
     };
     match model {
-        Some(m) if !report.has_errors() => Ok((m, report)),
+        Some((m, paths)) if !report.has_errors() => Ok((m, report, paths)),
         _ => Err(report),
     }
 }
@@ -202,7 +222,7 @@ impl Cx<'_> {
         doc: &Document,
         overrides: &[(String, f64)],
         source_name: &str,
-    ) -> Option<Model> {
+    ) -> Option<(Model, ModelPaths)> {
         if !SUPPORTED_VERSIONS.contains(&doc.version) {
             self.push(
                 Diagnostic::error(
@@ -342,6 +362,7 @@ impl Cx<'_> {
         }
 
         let mut out_elements = Vec::new();
+        let mut element_paths = Vec::new();
         let mut element_names: HashMap<String, String> = HashMap::new();
         for e in &elements {
             if e.item.name == "gravity" {
@@ -395,11 +416,17 @@ impl Cx<'_> {
                     name: e.item.name.clone(),
                     def,
                 });
+                element_paths.push(e.path.clone());
             }
         }
         self.checks(&out_bodies, &bodies);
+        self.support_conflicts(&out_elements, &element_paths, &out_bodies);
 
-        Some(Model {
+        let paths = ModelPaths {
+            bodies: bodies.iter().map(|b| b.path.clone()).collect(),
+            elements: element_paths,
+        };
+        let model = Model {
             name: doc.name.clone(),
             source_name: source_name.to_string(),
             parameters: params,
@@ -408,7 +435,8 @@ impl Cx<'_> {
             functions,
             bodies: out_bodies,
             elements: out_elements,
-        })
+        };
+        Some((model, paths))
     }
 }
 

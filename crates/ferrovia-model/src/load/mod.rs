@@ -70,6 +70,10 @@ pub mod limits {
     /// templates, scenarios). Names are printed in tables and messages; the
     /// longest in `models/` has 20 characters.
     pub const MAX_NAME_CHARS: usize = 256;
+    /// Most coordinates one body's kinematic map may depend on (256): the
+    /// builder stores a body's coordinate indices in bytes
+    /// (`ferrovia_eom`'s packed kinematics); a wagon body uses at most 6.
+    pub const MAX_BODY_COORDINATES: usize = 256;
 }
 
 fn options() -> Options {
