@@ -29,8 +29,8 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
+use ferrovia::Model;
 use ferrovia::graph::Topology;
-use ferrovia::{Model, System};
 
 use crate::args::SetArgs;
 use crate::style::Style;
@@ -233,7 +233,7 @@ fn validate(models: &[PathBuf], set: &SetArgs, style: Style) -> Result<ExitCode>
     let mut all_valid = true;
     for path in models {
         let name = path.display();
-        let (model, warnings) = match ferrovia::load_model(path, &set.values) {
+        let (model, warnings) = match ferrovia::validate(path, &set.values) {
             Ok(loaded) => loaded,
             Err(report) => {
                 eprint!("{}", style.report(&report));
@@ -245,27 +245,13 @@ fn validate(models: &[PathBuf], set: &SetArgs, style: Style) -> Result<ExitCode>
         if n_warnings > 0 {
             eprint!("{}", style.report(&warnings));
         }
-        let mut problems = Vec::new();
-        if let Err(e) = System::new(&model) {
-            problems.push(format!("cannot build the equations of motion: {e}"));
-        }
-        if let Err(e) = Topology::new(&model).connected_to_ground() {
-            problems.push(e.to_string());
-        }
-        if problems.is_empty() {
-            emit(&format!(
-                "{name}: valid ({} coordinates, {} bodies, {} elements, {n_warnings} warning{})\n",
-                model.n_coordinates(),
-                model.bodies.len(),
-                model.elements.len(),
-                if n_warnings == 1 { "" } else { "s" }
-            ))?;
-        } else {
-            all_valid = false;
-            for p in problems {
-                eprintln!("{}: {name}: {p}", style.error("error"));
-            }
-        }
+        emit(&format!(
+            "{name}: valid ({} coordinates, {} bodies, {} elements, {n_warnings} warning{})\n",
+            model.n_coordinates(),
+            model.bodies.len(),
+            model.elements.len(),
+            if n_warnings == 1 { "" } else { "s" }
+        ))?;
     }
     Ok(if all_valid {
         ExitCode::SUCCESS

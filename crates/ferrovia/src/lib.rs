@@ -39,17 +39,8 @@ pub use ferrovia_model as model;
 pub use ferrovia_model::{Model, Report, load_str};
 pub use ferrovia_urdf as urdf;
 
-/// Loads and compiles a model file: YAML, or URDF by its `.urdf` extension.
-pub fn load_model(
-    path: &std::path::Path,
-    overrides: &[(String, f64)],
-) -> Result<(Model, Report), Report> {
-    if ferrovia_urdf::is_urdf(path) {
-        ferrovia_urdf::load_model(path, overrides)
-    } else {
-        ferrovia_model::load_model(path, overrides)
-    }
-}
+mod validate;
+pub use validate::{builder_refusal, check_model, load_model, validate};
 
 /// Reads a model file without compiling it: YAML, or URDF by its `.urdf`
 /// extension (then the adapter's warnings are dropped; [`load_model`] keeps them).
