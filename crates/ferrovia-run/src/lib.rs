@@ -120,7 +120,7 @@ pub const MAX_RECORDED_VALUES: usize = 250_000_000;
 pub const MAX_STEPS: usize = 1_000_000_000;
 
 /// Checks a run's numbers before it starts: positive finite times and the
-/// budgets on output rows and steps. Called by [`run`]; `ferrovia simulate`
+/// budgets on output rows and steps (numbers shown short: `1e-300`, not 300 digits). Called by [`run`]; `ferrovia simulate`
 /// reports its message.
 pub fn check_budget(
     kind: IntegratorKind,
@@ -138,7 +138,7 @@ pub fn check_budget(
     let rows = t_end / output_every + 1.0;
     if rows > MAX_OUTPUT_ROWS as f64 {
         return Err(RunError::Budget(format!(
-            "t_end = {t_end} s with output_every = {output_every} s asks for {rows:.3e} output rows, \
+            "t_end = {t_end:?} s with output_every = {output_every:?} s asks for {rows:.3e} output rows, \
              more than the limit of {MAX_OUTPUT_ROWS} (MAX_OUTPUT_ROWS): \
              raise `output_every` or shorten the run (`--t-end`)"
         )));
@@ -146,7 +146,7 @@ pub fn check_budget(
     let steps = t_end / dt;
     if kind != IntegratorKind::Dopri5 && steps > MAX_STEPS as f64 {
         return Err(RunError::Budget(format!(
-            "t_end = {t_end} s with dt = {dt} s asks for {steps:.3e} steps, more than the limit of \
+            "t_end = {t_end:?} s with dt = {dt:?} s asks for {steps:.3e} steps, more than the limit of \
              {MAX_STEPS} (MAX_STEPS): raise `dt` (`--dt`) or shorten the run (`--t-end`)"
         )));
     }

@@ -40,7 +40,7 @@ pub use ferrovia_model::{Model, Report, load_str};
 pub use ferrovia_urdf as urdf;
 
 mod validate;
-pub use validate::{builder_refusal, check_model, load_model, validate};
+pub use validate::{builder_refusal, check_model, check_scenarios, load_model, validate};
 
 /// Reads a model file without compiling it: YAML, or URDF by its `.urdf`
 /// extension (then the adapter's warnings are dropped; [`load_model`] keeps them).

@@ -163,13 +163,127 @@ pub fn validate(
     overrides: &[(String, f64)],
 ) -> Result<(Model, Report), Report> {
     let mut l = load_located(path, overrides)?;
-    if let Err(e) = System::new(&l.model) {
-        let d = builder_refusal(&e, &l.model, &l.paths);
-        let loc = l.loaded.as_ref().and_then(|s| s.map.locate(&d.path));
-        l.report.diagnostics.push(d.at(loc));
-        return Err(l.report);
+    let system = match System::new(&l.model) {
+        Ok(s) => s,
+        Err(e) => {
+            let d = builder_refusal(&e, &l.model, &l.paths);
+            let loc = l.loaded.as_ref().and_then(|s| s.map.locate(&d.path));
+            l.report.diagnostics.push(d.at(loc));
+            return Err(l.report);
+        }
+    };
+    if let Some(loaded) = &l.loaded {
+        let more = check_scenarios(loaded, overrides, &l.report, &system);
+        l.report.diagnostics.extend(more);
     }
-    Ok((l.model, l.report))
+    match l.report.has_errors() {
+        true => Err(l.report),
+        false => Ok((l.model, l.report)),
+    }
+}
+
+/// Every scenario of the document as `ferrovia simulate` takes it: compiled
+/// ([`ferrovia_model::compile_scenario`]: its values, coordinates and
+/// functions), its run within the budgets ([`ferrovia_run::check_budget`]),
+/// and a warning for each `record:` or statistics pattern that matches no
+/// channel of `system`, with the nearest channel. Diagnostics already in
+/// `base` (the model's own) are not repeated.
+pub fn check_scenarios(
+    loaded: &Loaded,
+    overrides: &[(String, f64)],
+    base: &Report,
+    system: &System,
+) -> Vec<Diagnostic> {
+    let mut out: Vec<Diagnostic> = Vec::new();
+    let add = |out: &mut Vec<Diagnostic>, d: Diagnostic| {
+        if !base.diagnostics.contains(&d) && !out.contains(&d) {
+            out.push(d);
+        }
+    };
+    let channels = ferrovia_run::record::Channels::selected_with(system, &[], &[], true).names;
+    for name in loaded.document.scenarios.keys() {
+        let p = format!("scenarios.{name}");
+        let at = |d: Diagnostic| {
+            let loc = loaded.map.locate(&d.path);
+            d.at(loc)
+        };
+        let sc = match ferrovia_model::compile_scenario(loaded, overrides, Some(name)) {
+            Ok((_, sc, report)) => {
+                report
+                    .diagnostics
+                    .into_iter()
+                    .for_each(|d| add(&mut out, d));
+                sc
+            }
+            Err(report) => {
+                report
+                    .diagnostics
+                    .into_iter()
+                    .for_each(|d| add(&mut out, d));
+                continue;
+            }
+        };
+        if let Err(e) = ferrovia_run::check_budget(sc.integrator, sc.dt, sc.t_end, sc.output_every)
+        {
+            let message = e.to_string();
+            let key = if message.contains("output rows") {
+                "output_every"
+            } else if message.contains("steps") {
+                "integrator.dt"
+            } else {
+                "t_end"
+            };
+            add(
+                &mut out,
+                at(Diagnostic::error(format!("{p}.{key}"), message)
+                    .expected("a run within the output and step budgets")
+                    .hint("`ferrovia simulate` refuses this run before it starts")),
+            );
+        }
+        let mut patterns: Vec<(String, &String)> = Vec::new();
+        for (k, r) in sc.record.iter().enumerate() {
+            patterns.push((format!("{p}.record[{k}]"), r));
+        }
+        if let Some(st) = &sc.statistics {
+            for (k, c) in st.channels.iter().enumerate() {
+                patterns.push((format!("{p}.statistics.channels[{k}]"), c));
+            }
+            for (k, c) in st.spectra.iter().enumerate() {
+                patterns.push((format!("{p}.statistics.spectra.channels[{k}]"), c));
+            }
+        }
+        for (path, pattern) in patterns {
+            if channels
+                .iter()
+                .any(|c| ferrovia_model::glob_match(pattern, c))
+            {
+                continue;
+            }
+            // The nearest channel to the pattern with its stars dropped.
+            let bare = pattern.replace('*', "");
+            let hint = match ferrovia_model::diagnostic::closest(
+                &bare,
+                channels.iter().map(String::as_str),
+            ) {
+                Some(c) => format!(
+                    "did you mean `{c}`? `ferrovia simulate` records nothing for this pattern"
+                ),
+                None => format!(
+                    "channels are `t`, the coordinates, their rates `NAME'` and accelerations `NAME''`, and element outputs `ELEMENT.QUANTITY`, e.g. `{}`",
+                    channels.get(1).map_or("t", String::as_str)
+                ),
+            };
+            add(
+                &mut out,
+                at(
+                    Diagnostic::warning(path, format!("`{pattern}` matches no channel"))
+                        .expected("a channel name, or a pattern where `*` stands for any text")
+                        .hint(hint),
+                ),
+            );
+        }
+    }
+    out
 }
 
 /// A refusal of [`System::new`] as a diagnostic at what it names.

@@ -64,7 +64,23 @@ pub fn compile_scenario(
     for (k, f) in &spec.functions {
         with.document.functions.insert(k.clone(), f.clone());
     }
-    let (model, mut report) = compile(&with, overrides)?;
+    // A problem in a function the scenario replaces is in the scenario's
+    // text (issue 20: it pointed at the model's function of that name).
+    let relocate = |mut r: Report| {
+        for d in &mut r.diagnostics {
+            let Some(rest) = d.path.strip_prefix("functions.") else {
+                continue;
+            };
+            let key = rest.split(['.', '[']).next().unwrap_or(rest);
+            if spec.functions.contains_key(key) {
+                d.path = format!("scenarios.{chosen}.functions.{rest}");
+                d.loc = loaded.map.locate(&d.path);
+            }
+        }
+        r
+    };
+    let (model, report) = compile(&with, overrides).map_err(relocate)?;
+    let mut report = relocate(report);
     let mut cx = Cx {
         diags: Vec::new(),
         map: &loaded.map,
