@@ -162,3 +162,32 @@ fn issue_14_body_coordinate_limit_both_sides() {
     let (errors, _) = errors(&long_map(limit + 1));
     assert_eq!(errors, [("bodies[0].joint".to_string(), 7)]);
 }
+
+/// A joint that fails does not stop the element checks: an element on
+/// another, unknown body is still reported; the element on the failed body
+/// raises nothing more, and no coordinate is blamed for moving no body.
+#[test]
+fn issue_14_failed_joint_does_not_stop_the_elements() {
+    let text = r#"version: 1
+name: joint
+coordinates: [z, zk]
+bodies:
+  - name: car
+    mass: 100
+    joint: { kind: map, z: zz }
+  - name: axle
+    mass: 100
+    joint: { kind: map, z: zk }
+elements:
+  - { name: a, kind: spring_damper, first: car, second: ground, stiffness: [0, 0, 1000] }
+  - { name: b, kind: spring_damper, first: axle, second: grund, stiffness: [0, 0, 1000] }
+"#;
+    let (errors, report) = errors(text);
+    let paths: Vec<&str> = errors.iter().map(|(p, _)| p.as_str()).collect();
+    assert_eq!(
+        paths,
+        ["bodies[0].joint.z", "elements[1].second"],
+        "{}",
+        report.render()
+    );
+}

@@ -319,15 +319,20 @@ impl Cx<'_> {
             .map(|(i, f)| (f.name.as_str(), i))
             .collect();
 
+        // A body whose joint fails (reported) stays as a stand-in, so the
+        // elements are still checked; those on it are skipped (`ElemCx::failed`).
         let mut out_bodies = Vec::new();
-        for b in &bodies {
-            if let Some(body) = self.body(b, &params, &coord_index, &fn_index, &functions, n) {
-                out_bodies.push(body);
+        let mut failed = vec![false; bodies.len()];
+        for (i, b) in bodies.iter().enumerate() {
+            match self.body(b, &params, &coord_index, &fn_index, &functions, n) {
+                Some(body) => out_bodies.push(body),
+                None => {
+                    failed[i] = true;
+                    out_bodies.push(stand_in(&b.item.name));
+                }
             }
         }
-        if out_bodies.len() != bodies.len() {
-            return None;
-        }
+        let any_failed = failed.contains(&true);
 
         let is_tree =
             self.tree_joints(&bodies, &mut out_bodies, &body_names, &coord_index, &params);
@@ -344,7 +349,8 @@ impl Cx<'_> {
             }
         }
         for (i, u) in used.iter().enumerate() {
-            if !u {
+            // A failed joint's coordinates are unknown: no guess.
+            if !u && !any_failed {
                 let path = declared
                     .iter()
                     .find(|(c, _)| *c == coordinates[i])
@@ -410,6 +416,7 @@ impl Cx<'_> {
                 bodies: &out_bodies,
                 fn_index: &fn_index,
                 functions: &functions,
+                failed: &failed,
             };
             if let Some(def) = self.element(&e.item.kind, &e.path, &ctx) {
                 out_elements.push(Element {
@@ -421,6 +428,9 @@ impl Cx<'_> {
         }
         self.checks(&out_bodies, &bodies);
         self.support_conflicts(&out_elements, &element_paths, &out_bodies);
+        if any_failed {
+            return None;
+        }
 
         let paths = ModelPaths {
             bodies: bodies.iter().map(|b| b.path.clone()).collect(),
@@ -447,6 +457,25 @@ struct ElemCx<'a> {
     bodies: &'a [Body],
     fn_index: &'a HashMap<&'a str, usize>,
     functions: &'a [Function],
+    /// Bodies whose joint failed (already reported): elements on them are
+    /// not checked further, so their stand-ins raise nothing.
+    failed: &'a [bool],
+}
+
+/// What stands in for a body whose joint failed: fixed, no values.
+fn stand_in(name: &str) -> Body {
+    Body {
+        name: name.to_string(),
+        mass: f64::NAN,
+        inertia: [[f64::NAN; 3]; 3],
+        cg: [f64::NAN; 3],
+        points: BTreeMap::new(),
+        joint: Joint {
+            kind: JointKind::Fixed,
+            u: std::array::from_fn(|_| Expr::constant(0.0)),
+        },
+        tree: None,
+    }
 }
 
 /// A number with 4 significant digits, without trailing zeros: 22000, 0.1234, 7.63e4.

@@ -82,6 +82,8 @@ impl Cx<'_> {
 
     pub(super) fn body_ref(&mut self, name: &str, path: &str, c: &ElemCx) -> Option<usize> {
         match c.body_names.get(name) {
+            // Its joint failed (reported): nothing more to say about it here.
+            Some(&i) if c.failed.get(i) == Some(&true) => None,
             Some(&i) => Some(i),
             None => {
                 let link = self
