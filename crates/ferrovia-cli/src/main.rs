@@ -66,8 +66,10 @@ enum Command {
     #[command(after_help = format!("\
 Prints `MODEL: valid (N coordinates, B bodies, E elements, W warnings)` for each valid
 file; warnings are shown but do not fail. A model is valid when it loads, its
-parameters evaluate, it compiles into equations of motion and every body is
-connected to ground by joints or force elements.
+parameters evaluate, it compiles into equations of motion, every body is
+connected to ground by joints or force elements, and every scenario compiles
+within the run budgets (a `record:` pattern that matches no channel is a
+warning). Library users get the same checks from `ferrovia::validate`.
 
 Examples:
   ferrovia validate models/*.yaml
