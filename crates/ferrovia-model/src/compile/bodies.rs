@@ -67,17 +67,27 @@ impl Cx<'_> {
             functions,
             n,
         )?;
+        let n_used = joint.coordinates(n).len();
+        if n_used > limits::MAX_BODY_COORDINATES {
+            self.push(
+                Diagnostic::error(
+                    format!("{p}.joint"),
+                    format!("the joint of body `{}` depends on {n_used} coordinates", s.name),
+                )
+                .expected(format!(
+                    "a map of at most {} coordinates (MAX_BODY_COORDINATES)",
+                    limits::MAX_BODY_COORDINATES
+                ))
+                .hint("a body moves with a few coordinates; a long sum of coordinates belongs in several bodies or elements"),
+            );
+        }
         // Rotational inertia matters only along rotations the joint has.
         if inertia.iter().flatten().all(|x| x.is_finite()) {
             self.check_inertia(&inertia, &joint, &s.name, &ip);
         }
-        if [mass, ixx, iyy, izz, ixy, ixz, iyz]
-            .iter()
-            .any(|x| x.is_nan())
-            || cg.iter().any(|x| x.is_nan())
-        {
-            return None;
-        }
+        // A NaN here was reported where it came from (or comes from a
+        // poisoned parameter): the body stays, so that the elements on it
+        // are still checked, and the model is refused for that error.
         Some(Body {
             name: s.name.clone(),
             mass,
@@ -158,9 +168,14 @@ impl Cx<'_> {
             J::Fixed => JointKind::Fixed,
             J::Prismatic { axis, coordinate } | J::Revolute { axis, coordinate } => {
                 let rev = matches!(j, J::Revolute { .. });
-                let a = self.vec3(axis, &format!("{path}.axis"), params);
-                let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-                if norm.is_nan() || norm <= 0.0 {
+                let mut a = self.vec3(axis, &format!("{path}.axis"), params);
+                let mut norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+                if norm.is_nan() {
+                    // Reported where it came from: a stand-in axis keeps the
+                    // coordinate and the checks after it (the model is refused).
+                    (a, norm) = ([1.0, 0.0, 0.0], 1.0);
+                }
+                if norm <= 0.0 {
                     self.push(
                         Diagnostic::error(format!("{path}.axis"), "joint axis has zero length")
                             .expected("a non-zero direction such as [0, 0, 1]"),

@@ -76,6 +76,26 @@ pub const GROUND: &str = "ground";
 ///
 /// Returns the model and its warnings, or every problem found.
 pub fn compile(loaded: &Loaded, overrides: &[(String, f64)]) -> Result<(Model, Report), Report> {
+    compile_with_paths(loaded, overrides).map(|(model, report, _)| (model, report))
+}
+
+/// Where each compiled body and element was written: its document path, to
+/// locate checks made on the compiled [`Model`] by the layers above (the
+/// element laws, ground connectivity: `ferrovia::validate`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ModelPaths {
+    /// `Model::bodies[i]` came from `bodies[i]` of this list (`bodies[2]`,
+    /// `templates.bogie.bodies[0]`, ...).
+    pub bodies: Vec<String>,
+    /// `Model::elements[i]` came from `elements[i]` of this list.
+    pub elements: Vec<String>,
+}
+
+/// [`compile`], also returning the document path of each body and element.
+pub fn compile_with_paths(
+    loaded: &Loaded,
+    overrides: &[(String, f64)],
+) -> Result<(Model, Report, ModelPaths), Report> {
     let mut cx = Cx {
         diags: Vec::new(),
         map: &loaded.map,
@@ -88,7 +108,7 @@ pub fn compile(loaded: &Loaded, overrides: &[(String, f64)]) -> Result<(Model, R
         diagnostics: once_per_template(cx.diags),
     };
     match model {
-        Some(m) if !report.has_errors() => Ok((m, report)),
+        Some((m, paths)) if !report.has_errors() => Ok((m, report, paths)),
         _ => Err(report),
     }
 }
@@ -202,7 +222,7 @@ impl Cx<'_> {
         doc: &Document,
         overrides: &[(String, f64)],
         source_name: &str,
-    ) -> Option<Model> {
+    ) -> Option<(Model, ModelPaths)> {
         if !SUPPORTED_VERSIONS.contains(&doc.version) {
             self.push(
                 Diagnostic::error(
@@ -299,15 +319,20 @@ impl Cx<'_> {
             .map(|(i, f)| (f.name.as_str(), i))
             .collect();
 
+        // A body whose joint fails (reported) stays as a stand-in, so the
+        // elements are still checked; those on it are skipped (`ElemCx::failed`).
         let mut out_bodies = Vec::new();
-        for b in &bodies {
-            if let Some(body) = self.body(b, &params, &coord_index, &fn_index, &functions, n) {
-                out_bodies.push(body);
+        let mut failed = vec![false; bodies.len()];
+        for (i, b) in bodies.iter().enumerate() {
+            match self.body(b, &params, &coord_index, &fn_index, &functions, n) {
+                Some(body) => out_bodies.push(body),
+                None => {
+                    failed[i] = true;
+                    out_bodies.push(stand_in(&b.item.name));
+                }
             }
         }
-        if out_bodies.len() != bodies.len() {
-            return None;
-        }
+        let any_failed = failed.contains(&true);
 
         let is_tree =
             self.tree_joints(&bodies, &mut out_bodies, &body_names, &coord_index, &params);
@@ -324,7 +349,8 @@ impl Cx<'_> {
             }
         }
         for (i, u) in used.iter().enumerate() {
-            if !u {
+            // A failed joint's coordinates are unknown: no guess.
+            if !u && !any_failed {
                 let path = declared
                     .iter()
                     .find(|(c, _)| *c == coordinates[i])
@@ -342,6 +368,7 @@ impl Cx<'_> {
         }
 
         let mut out_elements = Vec::new();
+        let mut element_paths = Vec::new();
         let mut element_names: HashMap<String, String> = HashMap::new();
         for e in &elements {
             if e.item.name == "gravity" {
@@ -389,17 +416,27 @@ impl Cx<'_> {
                 bodies: &out_bodies,
                 fn_index: &fn_index,
                 functions: &functions,
+                failed: &failed,
             };
             if let Some(def) = self.element(&e.item.kind, &e.path, &ctx) {
                 out_elements.push(Element {
                     name: e.item.name.clone(),
                     def,
                 });
+                element_paths.push(e.path.clone());
             }
         }
         self.checks(&out_bodies, &bodies);
+        self.support_conflicts(&out_elements, &element_paths, &out_bodies);
+        if any_failed {
+            return None;
+        }
 
-        Some(Model {
+        let paths = ModelPaths {
+            bodies: bodies.iter().map(|b| b.path.clone()).collect(),
+            elements: element_paths,
+        };
+        let model = Model {
             name: doc.name.clone(),
             source_name: source_name.to_string(),
             parameters: params,
@@ -408,7 +445,8 @@ impl Cx<'_> {
             functions,
             bodies: out_bodies,
             elements: out_elements,
-        })
+        };
+        Some((model, paths))
     }
 }
 
@@ -419,6 +457,25 @@ struct ElemCx<'a> {
     bodies: &'a [Body],
     fn_index: &'a HashMap<&'a str, usize>,
     functions: &'a [Function],
+    /// Bodies whose joint failed (already reported): elements on them are
+    /// not checked further, so their stand-ins raise nothing.
+    failed: &'a [bool],
+}
+
+/// What stands in for a body whose joint failed: fixed, no values.
+fn stand_in(name: &str) -> Body {
+    Body {
+        name: name.to_string(),
+        mass: f64::NAN,
+        inertia: [[f64::NAN; 3]; 3],
+        cg: [f64::NAN; 3],
+        points: BTreeMap::new(),
+        joint: Joint {
+            kind: JointKind::Fixed,
+            u: std::array::from_fn(|_| Expr::constant(0.0)),
+        },
+        tree: None,
+    }
 }
 
 /// A number with 4 significant digits, without trailing zeros: 22000, 0.1234, 7.63e4.
