@@ -7,7 +7,8 @@ use ferrovia_expr::{Expr, Scalar, Sym};
 use ferrovia_model::{FunctionKind, Model, SpectrumChoice, TrackComponent, Unevenness};
 use ferrovia_track::{
     ChineseComponent, ChineseHsrSpectrum, FraComponent, FraSpectrum, GermanComponent, GermanLevel,
-    GermanSpectrum, HarmonicSuperposition, MeasuredProfile, Profile, Spectrum, WavelengthBand,
+    GermanSpectrum, HarmonicProfile, HarmonicSuperposition, MeasuredProfile, Profile, Spectrum,
+    Taper, Tapered, WavelengthBand,
 };
 
 use crate::laws::friction::{CurtiusKniffler, KarwatzkiP10, stribeck};
@@ -111,6 +112,70 @@ fn superposition(u: &Unevenness) -> Result<HarmonicSuperposition, ferrovia_track
     HarmonicSuperposition::new(spec.as_ref(), band, u.bands, u.seed)
 }
 
+/// An expression function of s with its two derivatives, as a profile (for a taper).
+struct ExpressionProfile(Box<[Expr; 3]>);
+
+impl Profile for ExpressionProfile {
+    fn eval(&self, s: f64) -> [f64; 3] {
+        let e = |k: usize| self.0[k].eval(&[s], &|_, _, _| f64::NAN);
+        [e(0), e(1), e(2)]
+    }
+}
+
+/// A profile function faded in by `taper:` (see `FunctionKind::Tapered`): an
+/// opaque profile of w(s) zeta(s). A realisation samples its taper exactly on
+/// top of its interpolant; an even realisation (`scale: 0`) stays zero.
+fn tapered(length: f64, kind: &FunctionKind) -> Result<Function, String> {
+    let taper = Taper::new(length).map_err(|e| e.to_string())?;
+    let shared = |p: Arc<dyn Profile>, scale: f64| Function::Profile {
+        profile: SharedProfile(p),
+        scale,
+    };
+    Ok(match kind {
+        FunctionKind::Unevenness(u) if u.scale == 0.0 => {
+            superposition(u).map_err(|e| e.to_string())?;
+            Function::Harmonic {
+                amplitude: 0.0,
+                k: 0.0,
+                phase: 0.0,
+            }
+        }
+        FunctionKind::Unevenness(u) => {
+            let sampled = superposition(u)
+                .and_then(|h| h.with_taper(length))
+                .and_then(|h| h.sample(u.from, u.to))
+                .map_err(|e| e.to_string())?;
+            shared(Arc::new(sampled), u.scale)
+        }
+        FunctionKind::Harmonic {
+            amplitude,
+            wavelength,
+            phase,
+        } => {
+            let h =
+                HarmonicProfile::new(*amplitude, *wavelength, *phase).map_err(|e| e.to_string())?;
+            shared(Arc::new(Tapered::new(h, taper)), 1.0)
+        }
+        FunctionKind::Expression { expr } => shared(
+            Arc::new(Tapered::new(
+                ExpressionProfile(Box::new(expr.clone())),
+                taper,
+            )),
+            1.0,
+        ),
+        FunctionKind::Measured { path, scale } => {
+            let m = MeasuredProfile::from_path(path).map_err(|e| e.to_string())?;
+            shared(Arc::new(Tapered::new(m, taper)), *scale)
+        }
+        other => {
+            return Err(format!(
+                "a `{}` function cannot be tapered",
+                other.kind_name()
+            ));
+        }
+    })
+}
+
 /// The reserved derivative order of a friction call: `call(id,
 /// FRICTION_ORDER, [state, speed])` is [`Functions::friction`]`(id, state,
 /// speed)`. A trace records a table law as this opaque two-argument call, so
@@ -200,6 +265,9 @@ impl Functions {
                     )),
                     scale: *scale,
                 },
+                FunctionKind::Tapered { length, profile } => {
+                    tapered(*length, profile).map_err(err)?
+                }
             });
         }
         Ok(Functions { fns })
@@ -388,6 +456,77 @@ mod tests {
             &|_: &str| None,
         )
         .expect("compiles")
+    }
+
+    /// `taper:` on a harmonic, an expression and a realisation: w(s) zeta(s)
+    /// with w = (1 - cos(pi s/L))/2 on [0, L] (ferrovia-track's `Taper`,
+    /// itself checked in closed form), against the untapered functions and
+    /// the realisation's direct sum.
+    #[test]
+    fn tapered_profiles_fade_in() {
+        let l = 20.0;
+        let u = ferrovia_model::Unevenness {
+            spectrum: SpectrumChoice::German {
+                high: false,
+                component: TrackComponent::Vertical,
+            },
+            lambda_min: 2.0,
+            lambda_max: 50.0,
+            bands: 16,
+            seed: 3,
+            scale: 1.5,
+            from: -5.0,
+            to: 60.0,
+            half_gauge: 0.75,
+        };
+        let harmonic = FunctionKind::Harmonic {
+            amplitude: 2e-3,
+            wavelength: 25.0,
+            phase: 0.4,
+        };
+        let expression = FunctionKind::Expression {
+            expr: [compile("1e-3*s^2"), compile("2e-3*s"), compile("2e-3")],
+        };
+        let taper = |k: &FunctionKind| FunctionKind::Tapered {
+            length: l,
+            profile: Box::new(k.clone()),
+        };
+        let f = functions(vec![
+            ("h", taper(&harmonic)),
+            ("e", taper(&expression)),
+            ("u", taper(&FunctionKind::Unevenness(u))),
+            ("h0", harmonic.clone()),
+            ("e0", expression.clone()),
+        ]);
+        let w = Taper::new(l).unwrap();
+        let direct = superposition(&u).unwrap().with_taper(l).unwrap();
+        for s in [-2.0, 0.0, 3.1, 10.0, 19.5, 20.0, 41.3] {
+            let plain = |id: usize| [0, 1, 2].map(|k| f.call(id, k, &[s]));
+            let expected = [
+                w.apply(s, plain(3)),
+                w.apply(s, plain(4)),
+                direct.eval_direct(s),
+            ];
+            for (id, e) in expected.iter().enumerate() {
+                for k in 0..3 {
+                    let scale = if id == 2 { 1.5 } else { 1.0 };
+                    let got = f.call(id, k as u8, &[s]);
+                    let tol = if id == 2 {
+                        1e-5 * (e[k].abs() + 1e-3)
+                    } else {
+                        1e-15
+                    };
+                    assert!(
+                        (got - scale * e[k]).abs() <= tol,
+                        "{id} order {k} at s = {s}: {got} vs {}",
+                        scale * e[k]
+                    );
+                }
+            }
+            if s < 0.0 {
+                assert_eq!([0, 1, 2].map(|k| f.call(0, k, &[s])), [0.0; 3]);
+            }
+        }
     }
 
     fn profiles() -> Functions {

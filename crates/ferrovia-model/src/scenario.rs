@@ -21,6 +21,11 @@ pub struct ScenarioSpec {
     /// Functions replaced for this scenario (e.g. a random unevenness for `zeta`).
     #[serde(default)]
     pub functions: BTreeMap<String, FunctionSpec>,
+    /// Parameters of the model replaced for this scenario (numbers or
+    /// expressions of parameters, e.g. `F_B: 0`); parameters derived from them
+    /// are evaluated again. `--set` still wins over them.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub parameters: BTreeMap<String, Value>,
     #[serde(default)]
     pub initial: InitialSpec,
     #[serde(default)]

@@ -48,7 +48,7 @@ pub mod welch;
 
 pub use error::TrackError;
 pub use measured::{CsvOptions, MeasuredProfile};
-pub use profile::{HarmonicProfile, Profile, SampledProfile, ZeroProfile};
+pub use profile::{HarmonicProfile, Profile, SampledProfile, Tapered, ZeroProfile};
 pub use psd::{
     ChineseComponent, ChineseHsrSpectrum, FraComponent, FraSpectrum, GermanComponent,
     GermanConstants, GermanLevel, GermanSpectrum, ScaledSpectrum, Sidedness, Spectrum,

@@ -90,6 +90,42 @@ impl Profile for HarmonicProfile {
     }
 }
 
+/// A profile faded in by a [`Taper`]: w(s) zeta(s), with its derivatives by
+/// the product rule ([`Taper::apply`]). For harmonics, expressions and
+/// measured profiles; a [`crate::HarmonicSuperposition`] carries its own taper
+/// (`with_taper`), applied exactly on top of its sampled interpolant.
+#[derive(Debug, Clone)]
+pub struct Tapered<P> {
+    profile: P,
+    taper: Taper,
+}
+
+impl<P: Profile> Tapered<P> {
+    /// `profile` times the window of `taper`.
+    pub fn new(profile: P, taper: Taper) -> Self {
+        Tapered { profile, taper }
+    }
+
+    /// The taper.
+    pub fn taper(&self) -> Taper {
+        self.taper
+    }
+}
+
+impl<P: Profile> Profile for Tapered<P> {
+    #[inline]
+    fn eval(&self, s: f64) -> [f64; 3] {
+        if s < 0.0 {
+            return [0.0; 3];
+        }
+        self.taper.apply(s, self.profile.eval(s))
+    }
+
+    fn range(&self) -> Option<(f64, f64)> {
+        self.profile.range()
+    }
+}
+
 /// Quintic Hermite interpolation on [0, 1] of nodes [y, y', y''] (derivatives
 /// with respect to s, spacing h); returns derivatives with respect to s.
 #[inline]
@@ -315,5 +351,63 @@ mod tests {
         let dynp: Box<dyn Profile> = Box::new(h);
         assert_eq!(dynp.eval(s), e);
         assert_eq!(dynp.range(), None);
+    }
+}
+
+#[cfg(test)]
+mod tapered_tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    /// w(s) = (1 - cos(pi s/L))/2 on [0, L], 0 before, 1 after, against
+    /// values written out by hand; and w zeta for zeta = A cos(k s) against
+    /// its derivatives in closed form:
+    /// (w zeta)'  = A (pi/(2L) sin(pi s/L) cos(k s) - w k sin(k s)),
+    /// (w zeta)'' = A (pi^2/(2L^2) cos(pi s/L) cos(k s)
+    ///              - pi k/L sin(pi s/L) sin(k s) - w k^2 cos(k s)).
+    #[test]
+    fn taper_window_and_product_in_closed_form() {
+        let l = 20.0;
+        let t = Taper::new(l).unwrap();
+        assert_eq!(t.window(-1e-12), [0.0; 3]);
+        assert_eq!(t.window(-5.0), [0.0; 3]);
+        assert_eq!(t.window(l), [1.0, 0.0, 0.0]);
+        assert_eq!(t.window(1e3), [1.0, 0.0, 0.0]);
+        let [w, w1, w2] = t.window(l / 2.0);
+        assert!((w - 0.5).abs() < 1e-15);
+        assert!((w1 - PI / (2.0 * l)).abs() < 1e-15);
+        assert!(w2.abs() < 1e-15);
+        let [w, _, w2] = t.window(l / 3.0);
+        assert!((w - 0.25).abs() < 1e-15); // (1 - cos(pi/3))/2
+        assert!((w2 - PI * PI / (2.0 * l * l) * 0.5).abs() < 1e-15);
+        assert_eq!(t.window(0.0), [0.0, 0.0, PI * PI / (2.0 * l * l)]);
+
+        let (a, wl) = (2e-3, 7.0);
+        let k = 2.0 * PI / wl;
+        let p = Tapered::new(HarmonicProfile::new(a, wl, 0.0).unwrap(), t);
+        assert_eq!(p.eval(-0.3), [0.0; 3]);
+        for s in [0.0, 1.3, 9.9, 17.0, 19.999] {
+            let (c, sn) = ((PI * s / l).cos(), (PI * s / l).sin());
+            let w = 0.5 * (1.0 - c);
+            let z = [
+                a * w * (k * s).cos(),
+                a * (PI / (2.0 * l) * sn * (k * s).cos() - w * k * (k * s).sin()),
+                a * (PI * PI / (2.0 * l * l) * c * (k * s).cos()
+                    - PI * k / l * sn * (k * s).sin()
+                    - w * k * k * (k * s).cos()),
+            ];
+            let got = p.eval(s);
+            for i in 0..3 {
+                assert!(
+                    (got[i] - z[i]).abs() < 1e-14,
+                    "s = {s}, order {i}: {} vs {}",
+                    got[i],
+                    z[i]
+                );
+            }
+        }
+        // Beyond L the profile is unchanged.
+        let h = HarmonicProfile::new(a, wl, 0.0).unwrap();
+        assert_eq!(p.eval(31.7), h.eval(31.7));
     }
 }

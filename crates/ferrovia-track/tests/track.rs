@@ -40,10 +40,12 @@ fn german_variance(a: f64, c: &GermanConstants, lo: f64, hi: f64) -> f64 {
 
 #[test]
 fn band_rms_of_the_trailer_spec() {
-    // Trailer-car spec: 2.074 mm, 1.504 mm, 1.173 mrad, checked to 3 significant digits.
-    let sig3 = |x: f64| {
+    // Trailer-car spec: 2.074 mm, 1.503 mm, 1.173 mrad, checked to the
+    // spec's 4 significant digits (sums over the 2048 bands: 2.07382,
+    // 1.50341, 1.17255 mm / mrad).
+    let sig4 = |x: f64| {
         let e = x.abs().log10().floor();
-        let f = 10f64.powf(2.0 - e);
+        let f = 10f64.powf(3.0 - e);
         (x * f).round() / f
     };
     let cases: [(Box<dyn Spectrum>, f64); 3] = [
@@ -53,7 +55,7 @@ fn band_rms_of_the_trailer_spec() {
         ),
         (
             Box::new(GermanSpectrum::alignment(GermanLevel::Low)),
-            1.504e-3,
+            1.503e-3,
         ),
         (
             Box::new(GermanSpectrum::cross_level(GermanLevel::Low, 0.75).unwrap()),
@@ -63,7 +65,7 @@ fn band_rms_of_the_trailer_spec() {
     for (spectrum, expected) in &cases {
         let r = trailer(spectrum.as_ref(), 1);
         let rms = r.rms();
-        assert_eq!(sig3(rms), sig3(*expected), "{}: {rms}", spectrum.name());
+        assert_eq!(sig4(rms), sig4(*expected), "{}: {rms}", spectrum.name());
         // The band rms does not depend on the seed.
         assert_eq!(trailer(spectrum.as_ref(), 2).rms(), rms);
     }

@@ -546,6 +546,7 @@ pub fn to_document(
         };
         bodies.push(BodySpec {
             name: link.name.clone(),
+            enabled: None,
             mass: n(mass),
             inertia: InertiaSpec {
                 ixx: n(inertia[0][0]),
@@ -613,6 +614,7 @@ fn tree_joint(
     {
         elements.push(ElementSpec {
             name: format!("{}.dynamics", j.name),
+            enabled: None,
             kind: ElementKind::JointDamping(JointDampingSpec {
                 coordinate: c.clone().into(),
                 damping: n(j.damping),

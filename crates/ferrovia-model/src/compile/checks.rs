@@ -6,6 +6,10 @@ impl Cx<'_> {
     /// Warnings for masses that look like a unit mistake (tonnes or grams
     /// written as kg): outside [`LIGHTEST_BODY`, `HEAVIEST_BODY`], or too light
     /// for the body's own inertia (radius of gyration above `MAX_GYRATION`).
+    /// A body without rotational inertia is a lumped part (brake pad,
+    /// caliper, lever: a few kg) and has the lower bound
+    /// [`LIGHTEST_POINT_MASS`]: its tonnes mistake (5 kg written 0.005) is
+    /// still caught, while the spec-defined 5 kg pad is not noise.
     pub(super) fn checks(&mut self, bodies: &[Body], flat: &[Flat<spec::BodySpec>]) {
         for (b, f) in bodies.iter().zip(flat) {
             let m = b.mass;
@@ -15,9 +19,19 @@ impl Cx<'_> {
             }
             let i_max = symmetric_eigenvalues(&b.inertia)[2];
             let gyration = (i_max.max(0.0) / m).sqrt();
+            let point_mass = b.inertia.iter().flatten().all(|x| *x == 0.0);
+            let lightest = if point_mass {
+                LIGHTEST_POINT_MASS
+            } else {
+                LIGHTEST_BODY
+            };
             let why = if m > HEAVIEST_BODY {
                 format!("heavier than any railway vehicle ({} t)", sig4(m / 1e3))
-            } else if m < LIGHTEST_BODY {
+            } else if m < lightest && point_mass {
+                format!(
+                    "below {LIGHTEST_POINT_MASS} kg, lighter than any lumped part of a railway vehicle"
+                )
+            } else if m < lightest {
                 format!(
                     "below {LIGHTEST_BODY} kg, lighter than any part of a railway vehicle usually modelled as a body"
                 )
@@ -53,8 +67,9 @@ impl Cx<'_> {
                     ),
                 )
                 .expected(format!(
-                    "between {LIGHTEST_BODY} kg and {} t for a railway body",
-                    HEAVIEST_BODY / 1e3
+                    "between {lightest} kg and {} t for a railway {}",
+                    HEAVIEST_BODY / 1e3,
+                    if point_mass { "point mass" } else { "body" }
                 ))
                 .hint(hint),
             );
@@ -64,6 +79,8 @@ impl Cx<'_> {
 
 /// Lightest plausible railway body, kg (unit check: grams or tonnes?).
 pub(super) const LIGHTEST_BODY: f64 = 50.0;
+/// Lightest plausible lumped part without rotational inertia (pad, lever), kg.
+pub(super) const LIGHTEST_POINT_MASS: f64 = 1.0;
 /// Heaviest plausible railway body, kg.
 pub(super) const HEAVIEST_BODY: f64 = 5.0e5;
 /// Largest plausible radius of gyration sqrt(I/m) of a railway body, m.

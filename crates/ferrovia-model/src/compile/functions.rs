@@ -16,6 +16,7 @@ impl Cx<'_> {
                     amplitude,
                     wavelength,
                     phase,
+                    ..
                 } => {
                     let amplitude = self.num(amplitude, &format!("{path}.amplitude"), params);
                     let wavelength = self.num(wavelength, &format!("{path}.wavelength"), params);
@@ -35,7 +36,7 @@ impl Cx<'_> {
                         phase,
                     }
                 }
-                spec::FunctionSpec::Expression { expr } => {
+                spec::FunctionSpec::Expression { expr, .. } => {
                     let p = format!("{path}.expr");
                     match self.parse_value(&Value::Expr(expr.clone()), &p) {
                         Some(ast) => {
@@ -137,6 +138,7 @@ impl Cx<'_> {
                     scale,
                     from,
                     to,
+                    ..
                 } => {
                     match self.unevenness(
                         spectrum,
@@ -153,7 +155,9 @@ impl Cx<'_> {
                         None => continue,
                     }
                 }
-                spec::FunctionSpec::Measured { path: file, scale } => {
+                spec::FunctionSpec::Measured {
+                    path: file, scale, ..
+                } => {
                     let base = std::path::Path::new(&self.source_name)
                         .parent()
                         .map(|p| p.to_path_buf())
@@ -173,6 +177,24 @@ impl Cx<'_> {
                         scale: self.num(scale, &format!("{path}.scale"), params),
                     }
                 }
+            };
+            let kind = match taper_of(f) {
+                Some(v) => {
+                    let tpath = format!("{path}.taper");
+                    let length = self.num(v, &tpath, params);
+                    if length <= 0.0 {
+                        self.push(
+                            Diagnostic::error(tpath, format!("taper length must be > 0, found {length}"))
+                                .expected("a fade-in length > 0 m")
+                                .hint("the length in metres over which the profile fades in from s = 0, e.g. 20; leave `taper:` out for none"),
+                        );
+                    }
+                    FunctionKind::Tapered {
+                        length,
+                        profile: Box::new(kind),
+                    }
+                }
+                None => kind,
             };
             out.push(Function {
                 name: name.clone(),
@@ -330,5 +352,17 @@ impl Cx<'_> {
                 .hint("NaN and infinity are not valid table values"),
             );
         }
+    }
+}
+
+/// The `taper:` of a profile function.
+fn taper_of(f: &spec::FunctionSpec) -> Option<&Value> {
+    use spec::FunctionSpec as F;
+    match f {
+        F::Harmonic { taper, .. }
+        | F::Expression { taper, .. }
+        | F::Unevenness { taper, .. }
+        | F::Measured { taper, .. } => taper.as_ref(),
+        _ => None,
     }
 }

@@ -17,6 +17,7 @@ use crate::spec::{self, Attachment, Document, PointAt, Value};
 mod bodies;
 mod checks;
 mod elements;
+mod enabled;
 mod functions;
 mod parameters;
 mod scenario;
@@ -76,19 +77,35 @@ pub const GROUND: &str = "ground";
 ///
 /// Returns the model and its warnings, or every problem found.
 pub fn compile(loaded: &Loaded, overrides: &[(String, f64)]) -> Result<(Model, Report), Report> {
+    compile_with(loaded, overrides, None).map(|(m, r, _)| (m, r))
+}
+
+/// The scenario whose `parameters:` apply over the model's parameters (and
+/// under the `--set` overrides), if any.
+pub(crate) type ScenarioParameters<'s> = Option<&'s str>;
+
+/// [`compile`] with a scenario's parameters; also returns the coordinates
+/// that disabled bodies removed (a scenario may name them).
+pub(crate) fn compile_with(
+    loaded: &Loaded,
+    overrides: &[(String, f64)],
+    scenario: ScenarioParameters,
+) -> Result<(Model, Report, HashSet<String>), Report> {
     let mut cx = Cx {
         diags: Vec::new(),
         map: &loaded.map,
         source_name: loaded.source.name.clone(),
         links: Vec::new(),
+        param_paths: HashMap::new(),
+        dropped: HashSet::new(),
     };
-    let model = cx.compile(&loaded.document, overrides, &loaded.source.name);
+    let model = cx.compile(&loaded.document, overrides, scenario, &loaded.source.name);
     let report = Report {
         source: Some(loaded.source.clone()),
         diagnostics: once_per_template(cx.diags),
     };
     match model {
-        Some(m) if !report.has_errors() => Ok((m, report)),
+        Some(m) if !report.has_errors() => Ok((m, report, cx.dropped)),
         _ => Err(report),
     }
 }
@@ -100,6 +117,11 @@ struct Cx<'a> {
     /// Instances with links: (path prefix `instances[k].links[`, template,
     /// its body names), for the hints of unknown `next.` bodies.
     links: Vec<(String, String, Vec<String>)>,
+    /// Document paths of parameters given elsewhere than under `parameters:`
+    /// (a scenario's `parameters:`), for their diagnostics.
+    param_paths: HashMap<String, String>,
+    /// Coordinates removed with disabled bodies.
+    dropped: HashSet<String>,
 }
 
 /// A body or element after template expansion, with the path it came from.
@@ -201,6 +223,7 @@ impl Cx<'_> {
         &mut self,
         doc: &Document,
         overrides: &[(String, f64)],
+        scenario: ScenarioParameters,
         source_name: &str,
     ) -> Option<Model> {
         if !SUPPORTED_VERSIONS.contains(&doc.version) {
@@ -221,13 +244,19 @@ impl Cx<'_> {
             );
             return None;
         }
-        let params = self.parameters(doc, overrides)?;
+        let params = self.parameters(doc, overrides, scenario)?;
         let gravity = match &doc.gravity {
             Some(g) => self.vec3(g, "gravity", &params),
             None => [0.0, 0.0, -params.get("g").copied().unwrap_or(9.81)],
         };
 
         let (bodies, elements, declared) = self.expand(doc, &params);
+        let enabled::Expanded {
+            bodies,
+            elements,
+            declared,
+            disabled,
+        } = self.drop_disabled(bodies, elements, declared, &params);
         let functions = self.functions(doc, &params);
 
         // Coordinates: declared first, then those joints create.
@@ -389,6 +418,7 @@ impl Cx<'_> {
                 bodies: &out_bodies,
                 fn_index: &fn_index,
                 functions: &functions,
+                disabled: &disabled,
             };
             if let Some(def) = self.element(&e.item.kind, &e.path, &ctx) {
                 out_elements.push(Element {
@@ -419,6 +449,8 @@ struct ElemCx<'a> {
     bodies: &'a [Body],
     fn_index: &'a HashMap<&'a str, usize>,
     functions: &'a [Function],
+    /// Disabled bodies: name -> path of their `enabled:` key.
+    disabled: &'a HashMap<String, String>,
 }
 
 /// A number with 4 significant digits, without trailing zeros: 22000, 0.1234, 7.63e4.

@@ -7,8 +7,31 @@ impl Cx<'_> {
         &mut self,
         doc: &Document,
         overrides: &[(String, f64)],
+        scenario: ScenarioParameters,
     ) -> Option<BTreeMap<String, f64>> {
         let mut sources: BTreeMap<String, Value> = doc.parameters.clone();
+        // A scenario's parameters replace the model's (derived ones follow);
+        // `--set` below wins over both. Every scenario's names are checked,
+        // so that `validate` finds a misspelt one.
+        for (sname, sc) in &doc.scenarios {
+            for (p, v) in &sc.parameters {
+                let path = format!("scenarios.{sname}.parameters.{p}");
+                if !doc.parameters.contains_key(p) {
+                    let hint = match closest(p, doc.parameters.keys().map(String::as_str)) {
+                        Some(s) => format!("did you mean `{s}`? a scenario overrides parameters of the model"),
+                        None => "a scenario overrides parameters of the model: declare it under `parameters:` first".to_string(),
+                    };
+                    self.push(
+                        Diagnostic::error(path, format!("the model has no parameter `{p}`"))
+                            .expected("a parameter of the model")
+                            .hint(hint),
+                    );
+                } else if scenario == Some(sname.as_str()) {
+                    sources.insert(p.clone(), v.clone());
+                    self.param_paths.insert(p.clone(), path);
+                }
+            }
+        }
         for (name, v) in overrides {
             if !sources.contains_key(name) {
                 let known: Vec<&str> = doc.parameters.keys().map(String::as_str).collect();
@@ -30,7 +53,7 @@ impl Cx<'_> {
         let mut deps: BTreeMap<String, Vec<String>> = BTreeMap::new();
         let mut ok = true;
         for (name, v) in &sources {
-            let path = format!("parameters.{name}");
+            let path = self.param_path(name);
             if !is_identifier(name) {
                 self.push(
                     Diagnostic::error(path, format!("`{name}` is not a valid parameter name"))
@@ -110,7 +133,7 @@ impl Cx<'_> {
                 let mut cycle: Vec<String> = stack[start..].to_vec();
                 cycle.push(name.to_string());
                 self.push(
-                    Diagnostic::error(format!("parameters.{name}"), format!("parameters depend on each other in a cycle: {}", cycle.join(" -> ")))
+                    Diagnostic::error(self.param_path(name), format!("parameters depend on each other in a cycle: {}", cycle.join(" -> ")))
                         .hint("give one of them a number, or an expression of parameters outside the cycle"),
                 );
                 return false;
@@ -126,7 +149,7 @@ impl Cx<'_> {
         }
         stack.pop();
         state.insert(name.to_string(), 2);
-        let path = format!("parameters.{name}");
+        let path = self.param_path(name);
         let Some(ast) = asts.get(name) else {
             return false;
         };
@@ -137,6 +160,14 @@ impl Cx<'_> {
             }
             None => false,
         }
+    }
+
+    /// Where parameter `name` is written: `parameters.NAME`, or the scenario's entry.
+    fn param_path(&self, name: &str) -> String {
+        self.param_paths
+            .get(name)
+            .cloned()
+            .unwrap_or_else(|| format!("parameters.{name}"))
     }
 
     pub(super) fn parse_value(&mut self, v: &Value, path: &str) -> Option<Ast> {

@@ -64,18 +64,22 @@ pub fn compile_scenario(
     for (k, f) in &spec.functions {
         with.document.functions.insert(k.clone(), f.clone());
     }
-    let (model, mut report) = compile(&with, overrides)?;
+    let (model, mut report, dropped) = compile_with(&with, overrides, Some(&chosen))?;
     let mut cx = Cx {
         diags: Vec::new(),
         map: &loaded.map,
         source_name: loaded.source.name.clone(),
         links: Vec::new(),
+        param_paths: HashMap::new(),
+        dropped: HashSet::new(),
     };
     let p = format!("scenarios.{chosen}");
     let params = &model.parameters;
     let coord = |cx: &mut Cx, name: &str, path: String| -> Option<usize> {
         match model.coordinate_index(name) {
             Some(i) => Some(i),
+            // A coordinate of a disabled body: nothing to set.
+            None if dropped.contains(name) => None,
             None => {
                 let hint = match closest(name, model.coordinates.iter().map(String::as_str)) {
                     Some(s) => format!("did you mean `{s}`?"),
@@ -95,7 +99,8 @@ pub fn compile_scenario(
         let hits: Vec<usize> = (0..model.coordinates.len())
             .filter(|&i| glob_match(name, &model.coordinates[i]))
             .collect();
-        if hits.is_empty() {
+        // A pattern for the coordinates of disabled bodies only sets nothing.
+        if hits.is_empty() && !dropped.iter().any(|c| glob_match(name, c)) {
             let shown: Vec<&str> = model
                 .coordinates
                 .iter()

@@ -239,6 +239,7 @@ impl Renamer<'_> {
         use spec::JointSpec as J;
         let mut out = b.clone();
         out.name = self.name(&b.name);
+        out.enabled = b.enabled.as_ref().map(|v| self.value(v));
         out.mass = self.value(&b.mass);
         out.cg = self.vec3(&b.cg);
         let i = &b.inertia;
@@ -341,6 +342,7 @@ impl Renamer<'_> {
     pub(super) fn element(&self, e: &spec::ElementSpec) -> spec::ElementSpec {
         spec::ElementSpec {
             name: self.name(&e.name),
+            enabled: e.enabled.as_ref().map(|v| self.value(v)),
             kind: e.kind.rename(self),
         }
     }

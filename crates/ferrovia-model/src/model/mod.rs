@@ -99,6 +99,13 @@ pub enum FunctionKind {
         path: std::path::PathBuf,
         scale: f64,
     },
+    /// A profile (harmonic, expression, unevenness, measured) faded in over
+    /// `length` m (`taper:`): w(s) zeta(s) with w = 0 for s < 0,
+    /// (1 - cos(pi s / L))/2 for 0 <= s <= L, 1 beyond.
+    Tapered {
+        length: f64,
+        profile: Box<FunctionKind>,
+    },
 }
 
 /// Which published spectrum an unevenness realisation follows.
@@ -161,7 +168,8 @@ impl FunctionKind {
             FunctionKind::Harmonic { .. }
             | FunctionKind::Expression { .. }
             | FunctionKind::Unevenness(_)
-            | FunctionKind::Measured { .. } => 2,
+            | FunctionKind::Measured { .. }
+            | FunctionKind::Tapered { .. } => 2,
             _ => 0,
         }
     }
@@ -178,6 +186,7 @@ impl FunctionKind {
             FunctionKind::Stribeck { .. } => "stribeck",
             FunctionKind::Unevenness(_) => "unevenness",
             FunctionKind::Measured { .. } => "measured",
+            FunctionKind::Tapered { profile, .. } => profile.kind_name(),
         }
     }
 }

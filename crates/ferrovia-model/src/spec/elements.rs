@@ -131,6 +131,10 @@ name_newtype!(
 pub struct ElementSpec {
     /// Unique element name: the key of its outputs (`gravity` is reserved).
     pub name: String,
+    /// Whether the element is part of the model: a parameter expression,
+    /// kept when nonzero, dropped when 0 (default: kept), e.g. `enabled: brakes`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub enabled: Option<Value>,
     #[serde(flatten)]
     pub kind: ElementKind,
 }
@@ -575,8 +579,10 @@ fn element_schema(schema: &mut schemars::Schema) {
     let Some(obj) = schema.as_object_mut() else {
         return;
     };
-    let name = obj.get("properties").and_then(|p| p.get("name")).cloned();
-    let Some(name) = name else { return };
+    // The keys every kind shares (`name`, `enabled`), copied into each kind.
+    let Some(serde_json::Value::Object(shared)) = obj.get("properties").cloned() else {
+        return;
+    };
     let Some(serde_json::Value::Array(kinds)) = obj.get_mut("oneOf") else {
         return;
     };
@@ -585,7 +591,9 @@ fn element_schema(schema: &mut schemars::Schema) {
         .filter_map(serde_json::Value::as_object_mut)
     {
         if let Some(serde_json::Value::Object(props)) = kind.get_mut("properties") {
-            props.insert("name".into(), name.clone());
+            for (key, value) in &shared {
+                props.insert(key.clone(), value.clone());
+            }
         }
         if let Some(serde_json::Value::Array(required)) = kind.get_mut("required") {
             required.insert(0, "name".into());

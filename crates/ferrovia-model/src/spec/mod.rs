@@ -93,6 +93,12 @@ pub struct Document {
 pub struct BodySpec {
     /// Unique body name; `ground` is the track frame.
     pub name: String,
+    /// Whether the body is part of the model: a parameter expression, kept
+    /// when nonzero, dropped when 0 (default: kept). `enabled: brakes` with
+    /// `--set brakes=0` removes the body, and the declared coordinates that
+    /// only its joint uses, from the model; elements on it must be disabled too.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub enabled: Option<Value>,
     /// Mass in kg.
     pub mass: Value,
     /// Inertia tensor about the centre of gravity, in track axes, kg m^2.
@@ -424,11 +430,21 @@ pub enum FunctionSpec {
         /// Phase, rad.
         #[serde(default = "zero")]
         phase: Value,
+        /// Fade-in length L, m (> 0): the profile is zero for s < 0, times
+        /// (1 - cos(pi s / L))/2 for 0 <= s <= L, unchanged beyond (a run
+        /// starting on even track).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        taper: Option<Value>,
     },
     /// A function of one variable given by an expression of `s` and parameters.
     Expression {
         /// The expression, e.g. `0.001*sin(2*pi*s/8)`.
         expr: String,
+        /// Fade-in length L, m (> 0): the profile is zero for s < 0, times
+        /// (1 - cos(pi s / L))/2 for 0 <= s <= L, unchanged beyond (a run
+        /// starting on even track).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        taper: Option<Value>,
     },
     /// A 1D table: linear interpolation, constant beyond the ends.
     Table1d {
@@ -483,12 +499,22 @@ pub enum FunctionSpec {
         /// Sampled range of the argument s, m.
         from: Value,
         to: Value,
+        /// Fade-in length L, m (> 0): the profile is zero for s < 0, times
+        /// (1 - cos(pi s / L))/2 for 0 <= s <= L, unchanged beyond (a run
+        /// starting on even track).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        taper: Option<Value>,
     },
     /// A measured profile: CSV with columns s [m], zeta [m], relative to the model file.
     Measured {
         path: String,
         #[serde(default = "one")]
         scale: Value,
+        /// Fade-in length L, m (> 0): the profile is zero for s < 0, times
+        /// (1 - cos(pi s / L))/2 for 0 <= s <= L, unchanged beyond (a run
+        /// starting on even track).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        taper: Option<Value>,
     },
 }
 

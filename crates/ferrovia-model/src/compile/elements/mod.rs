@@ -83,6 +83,7 @@ impl Cx<'_> {
     pub(super) fn body_ref(&mut self, name: &str, path: &str, c: &ElemCx) -> Option<usize> {
         match c.body_names.get(name) {
             Some(&i) => Some(i),
+            None if self.disabled_body(name, path, c) => None,
             None => {
                 let link = self
                     .links
