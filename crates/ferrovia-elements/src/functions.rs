@@ -508,18 +508,18 @@ mod tests {
                 direct.eval_direct(s),
             ];
             for (id, e) in expected.iter().enumerate() {
-                for k in 0..3 {
+                for (k, ek) in e.iter().enumerate() {
                     let scale = if id == 2 { 1.5 } else { 1.0 };
                     let got = f.call(id, k as u8, &[s]);
                     let tol = if id == 2 {
-                        1e-5 * (e[k].abs() + 1e-3)
+                        1e-5 * (ek.abs() + 1e-3)
                     } else {
                         1e-15
                     };
                     assert!(
-                        (got - scale * e[k]).abs() <= tol,
+                        (got - scale * ek).abs() <= tol,
                         "{id} order {k} at s = {s}: {got} vs {}",
-                        scale * e[k]
+                        scale * ek
                     );
                 }
             }
