@@ -13,7 +13,7 @@ alone, mpmath) and sums the yaw moments on w2 by hand:
 - pads on w2 at r_P = (s_2 r_f, +-b_d + sigma e_d, 0): -sigma f along y gives
   -sigma f r_Px, F_dpx gives -r_Py F_dpx;
 - -omega x I omega = 0 (only w2.rx', w2.rz' nonzero, I diagonal, I_wx = I_wz).
-Run: python3 models/drafts/s1_reference.py (mpmath 1.3).
+Run: python3 crates/ferrovia-elements/reference/s1_reference.py (mpmath 1.3).
 """
 import contextlib
 import io
@@ -23,7 +23,7 @@ import runpy
 from mpmath import mpf
 
 here = os.path.dirname(os.path.abspath(__file__))
-ref = os.path.join(here, "..", "..", "crates", "ferrovia-elements", "reference", "trailer_car.py")
+ref = os.path.join(here, "trailer_car.py")
 with contextlib.redirect_stdout(io.StringIO()):
     R = runpy.run_path(ref)
 
