@@ -17,6 +17,7 @@ use crate::spec::{self, Attachment, Document, PointAt, Value};
 mod bodies;
 mod checks;
 mod elements;
+mod enabled;
 mod functions;
 mod parameters;
 mod scenario;
@@ -76,7 +77,7 @@ pub const GROUND: &str = "ground";
 ///
 /// Returns the model and its warnings, or every problem found.
 pub fn compile(loaded: &Loaded, overrides: &[(String, f64)]) -> Result<(Model, Report), Report> {
-    compile_with_paths(loaded, overrides).map(|(model, report, _)| (model, report))
+    compile_full(loaded, overrides, None).map(|(model, report, _, _)| (model, report))
 }
 
 /// Where each compiled body and element was written: its document path, to
@@ -96,19 +97,45 @@ pub fn compile_with_paths(
     loaded: &Loaded,
     overrides: &[(String, f64)],
 ) -> Result<(Model, Report, ModelPaths), Report> {
+    compile_full(loaded, overrides, None).map(|(model, report, paths, _)| (model, report, paths))
+}
+
+/// The scenario whose `parameters:` apply over the model's parameters (and
+/// under the `--set` overrides), if any.
+pub(crate) type ScenarioParameters<'s> = Option<&'s str>;
+
+/// [`compile`] with a scenario's parameters; also returns the coordinates
+/// that disabled bodies removed (a scenario may name them).
+pub(crate) fn compile_with(
+    loaded: &Loaded,
+    overrides: &[(String, f64)],
+    scenario: ScenarioParameters,
+) -> Result<(Model, Report, HashSet<String>), Report> {
+    compile_full(loaded, overrides, scenario)
+        .map(|(model, report, _, dropped)| (model, report, dropped))
+}
+
+/// [`compile_with`] and [`compile_with_paths`] in one.
+pub(crate) fn compile_full(
+    loaded: &Loaded,
+    overrides: &[(String, f64)],
+    scenario: ScenarioParameters,
+) -> Result<(Model, Report, ModelPaths, HashSet<String>), Report> {
     let mut cx = Cx {
         diags: Vec::new(),
         map: &loaded.map,
         source_name: loaded.source.name.clone(),
         links: Vec::new(),
+        param_paths: HashMap::new(),
+        dropped: HashSet::new(),
     };
-    let model = cx.compile(&loaded.document, overrides, &loaded.source.name);
+    let model = cx.compile(&loaded.document, overrides, scenario, &loaded.source.name);
     let report = Report {
         source: Some(loaded.source.clone()),
         diagnostics: once_per_template(cx.diags),
     };
     match model {
-        Some((m, paths)) if !report.has_errors() => Ok((m, report, paths)),
+        Some((m, paths)) if !report.has_errors() => Ok((m, report, paths, cx.dropped)),
         _ => Err(report),
     }
 }
@@ -120,6 +147,11 @@ struct Cx<'a> {
     /// Instances with links: (path prefix `instances[k].links[`, template,
     /// its body names), for the hints of unknown `next.` bodies.
     links: Vec<(String, String, Vec<String>)>,
+    /// Document paths of parameters given elsewhere than under `parameters:`
+    /// (a scenario's `parameters:`), for their diagnostics.
+    param_paths: HashMap<String, String>,
+    /// Coordinates removed with disabled bodies.
+    dropped: HashSet<String>,
 }
 
 /// A body or element after template expansion, with the path it came from.
@@ -221,6 +253,7 @@ impl Cx<'_> {
         &mut self,
         doc: &Document,
         overrides: &[(String, f64)],
+        scenario: ScenarioParameters,
         source_name: &str,
     ) -> Option<(Model, ModelPaths)> {
         if !SUPPORTED_VERSIONS.contains(&doc.version) {
@@ -241,13 +274,19 @@ impl Cx<'_> {
             );
             return None;
         }
-        let params = self.parameters(doc, overrides)?;
+        let params = self.parameters(doc, overrides, scenario)?;
         let gravity = match &doc.gravity {
             Some(g) => self.vec3(g, "gravity", &params),
             None => [0.0, 0.0, -params.get("g").copied().unwrap_or(9.81)],
         };
 
         let (bodies, elements, declared) = self.expand(doc, &params);
+        let enabled::Expanded {
+            bodies,
+            elements,
+            declared,
+            disabled,
+        } = self.drop_disabled(bodies, elements, declared, &params);
         let functions = self.functions(doc, &params);
 
         // Coordinates: declared first, then those joints create.
@@ -417,6 +456,7 @@ impl Cx<'_> {
                 fn_index: &fn_index,
                 functions: &functions,
                 failed: &failed,
+                disabled: &disabled,
             };
             if let Some(def) = self.element(&e.item.kind, &e.path, &ctx) {
                 out_elements.push(Element {
@@ -460,6 +500,8 @@ struct ElemCx<'a> {
     /// Bodies whose joint failed (already reported): elements on them are
     /// not checked further, so their stand-ins raise nothing.
     failed: &'a [bool],
+    /// Disabled bodies: name -> path of their `enabled:` key.
+    disabled: &'a HashMap<String, String>,
 }
 
 /// What stands in for a body whose joint failed: fixed, no values.

@@ -85,6 +85,7 @@ impl Cx<'_> {
             // Its joint failed (reported): nothing more to say about it here.
             Some(&i) if c.failed.get(i) == Some(&true) => None,
             Some(&i) => Some(i),
+            None if self.disabled_body(name, path, c) => None,
             None => {
                 let link = self
                     .links
