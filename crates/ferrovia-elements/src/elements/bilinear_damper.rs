@@ -5,67 +5,35 @@
 //! (N), reaction on the second. Reports `force` = -f_bl (on the first body).
 
 use ferrovia_expr::Scalar;
-use ferrovia_model::{BilinearDamperDef, Model, Point};
+use ferrovia_model::BilinearDamperDef;
 
-use super::BuildElement;
+use super::axial::{Axial, AxialLaw};
+use crate::Context;
 use crate::laws::ParamError;
 use crate::laws::bilinear_damper::BilinearDamper as Law;
-use crate::{Context, ForceElement, Wrenches, apply_axial, axial};
 
-#[derive(Debug, Clone)]
-pub struct BilinearDamper {
-    name: String,
-    first: Point,
-    second: Point,
-    axis: usize,
-    law: Law,
-}
+/// The bilinear damper: the [`Axial`] shell over f_bl.
+pub type BilinearDamper = Axial<Law>;
 
 impl BilinearDamper {
     pub fn new(name: String, d: &BilinearDamperDef) -> Result<Self, ParamError> {
-        let BilinearDamperDef {
-            first,
-            second,
-            axis,
-            c1,
-            c2,
-            v0,
-        } = *d;
-        Ok(BilinearDamper {
-            name,
-            first,
-            second,
-            axis,
-            law: Law::new(c1, c2, v0)?,
-        })
+        let law = Law::new(d.c1, d.c2, d.v0)?;
+        Ok(Axial::along_axis(name, d.first, d.second, d.axis, 0.0, law))
     }
+}
 
-    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
-        let (_, dv) = axial(cx, &self.first, &self.second, self.axis);
-        let f = -self.law.eval(dv);
-        apply_axial(w, &self.first, &self.second, self.axis, f);
+impl AxialLaw for Law {
+    const QUANTITIES: &'static [&'static str] = &["force"];
+    fn force<S: Scalar>(&self, _: &Context<'_, S>, _: S, dv: S, out: &mut [S]) -> S {
+        let f = -self.eval(dv);
         out[0] = f;
+        f
     }
 }
 
-impl BuildElement for BilinearDamperDef {
-    fn build(&self, name: String, _: &Model) -> Result<Option<Box<dyn ForceElement>>, ParamError> {
-        Ok(Some(Box::new(BilinearDamper::new(name, self)?)))
-    }
-}
-
-impl ForceElement for BilinearDamper {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn quantities(&self) -> &[&'static str] {
-        &["force"]
-    }
-    fn bodies(&self) -> Vec<Option<usize>> {
-        vec![self.first.body, self.second.body]
-    }
-    generic_apply!();
-}
+/// What the kind's tests name beside the kind.
+#[cfg(test)]
+use ferrovia_model::Point;
 
 #[cfg(test)]
 mod tests {

@@ -5,74 +5,52 @@
 //! regularisation (tanh(v/v_eps) by default). Reports `force` and `mu`.
 
 use ferrovia_expr::Scalar;
-use ferrovia_model::{FrictionDef, Model, Point};
+use ferrovia_model::FrictionDef;
 
-use super::{BuildElement, sign_of};
-use crate::laws::ParamError;
+use super::axial::{Axial, AxialLaw};
+use super::sign_of;
+use crate::Context;
 use crate::laws::sign::SignRegularisation;
-use crate::{Context, ForceElement, Wrenches, apply_axial, axial};
 
+/// Friction: the [`Axial`] shell over [`SlidingFriction`].
+pub type Friction = Axial<SlidingFriction>;
+
+/// The friction law of the element: a model friction function mu(|v|) (by
+/// its index in `Functions`), a regularised sign and a fixed normal force.
 #[derive(Debug, Clone)]
-pub struct Friction {
-    name: String,
-    first: Point,
-    second: Point,
-    axis: usize,
-    law: usize,
-    normal: f64,
-    sign: SignRegularisation,
+pub struct SlidingFriction {
+    /// Index of the friction law among the model's functions.
+    pub law: usize,
+    /// Normal force N (N).
+    pub normal: f64,
+    pub sign: SignRegularisation,
 }
 
 impl Friction {
     pub fn new(name: String, d: &FrictionDef) -> Self {
-        let FrictionDef {
-            first,
-            second,
-            axis,
-            friction: law,
-            normal_force: normal,
-            regularisation,
-        } = *d;
-        let sign = sign_of(regularisation);
-        Friction {
-            name,
-            first,
-            second,
-            axis,
-            law,
-            normal,
-            sign,
-        }
+        let law = SlidingFriction {
+            law: d.friction,
+            normal: d.normal_force,
+            sign: sign_of(d.regularisation),
+        };
+        Axial::along_axis(name, d.first, d.second, d.axis, 0.0, law)
     }
+}
 
-    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
-        let (_, v) = axial(cx, &self.first, &self.second, self.axis);
+impl AxialLaw for SlidingFriction {
+    const QUANTITIES: &'static [&'static str] = &["force", "mu"];
+    fn force<S: Scalar>(&self, cx: &Context<'_, S>, _: S, v: S, out: &mut [S]) -> S {
         let mu = cx.functions.friction(self.law, S::c(0.0), v.abs());
         let f = -mu * self.sign.sign(v) * self.normal;
-        apply_axial(w, &self.first, &self.second, self.axis, f);
         out[0] = f;
         out[1] = mu;
+        f
     }
 }
 
-impl BuildElement for FrictionDef {
-    fn build(&self, name: String, _: &Model) -> Result<Option<Box<dyn ForceElement>>, ParamError> {
-        Ok(Some(Box::new(Friction::new(name, self))))
-    }
-}
-
-impl ForceElement for Friction {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn quantities(&self) -> &[&'static str] {
-        &["force", "mu"]
-    }
-    fn bodies(&self) -> Vec<Option<usize>> {
-        vec![self.first.body, self.second.body]
-    }
-    generic_apply!();
-}
+/// What the kind's tests name beside the kind.
+#[cfg(test)]
+use ferrovia_model::Point;
 
 #[cfg(test)]
 mod tests {

@@ -3,76 +3,43 @@
 //! m/N^(2/3). Pushes `first` back (-N) and `second` forward. Reports `force` = N.
 
 use ferrovia_expr::Scalar;
-use ferrovia_model::{HertzDef, Model, Point};
+use ferrovia_model::HertzDef;
 
-use super::BuildElement;
+use super::axial::{Axial, AxialLaw};
+use crate::Context;
 use crate::laws::ParamError;
 use crate::laws::hertz::Hertz as Law;
-use crate::{Context, ForceElement, Wrenches, apply_axial, axial};
 
-#[derive(Debug, Clone)]
-pub struct HertzContact {
-    name: String,
-    first: Point,
-    second: Point,
-    axis: usize,
-    delta0: f64,
-    g: f64,
-    law: Law,
-}
+/// The Hertz contact: the [`Axial`] shell over the Hertz law.
+pub type HertzContact = Axial<Law>;
 
 impl HertzContact {
     pub fn new(name: String, d: &HertzDef) -> Result<Self, ParamError> {
-        let HertzDef {
-            first,
-            second,
-            axis,
-            g,
-            initial_penetration: delta0,
-        } = *d;
-        Ok(HertzContact {
-            name,
-            first,
-            second,
-            axis,
-            delta0,
-            g,
-            law: Law::new(g)?,
-        })
+        let law = Law::new(d.g)?;
+        let delta0 = d.initial_penetration;
+        Ok(Axial::along_axis(
+            name, d.first, d.second, d.axis, delta0, law,
+        ))
     }
+}
 
-    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
-        let (d, _) = axial(cx, &self.first, &self.second, self.axis);
-        let n = self.law.eval(d + self.delta0);
-        apply_axial(w, &self.first, &self.second, self.axis, -n);
+impl AxialLaw for Law {
+    const QUANTITIES: &'static [&'static str] = &["force"];
+    fn force<S: Scalar>(&self, _: &Context<'_, S>, delta: S, _: S, out: &mut [S]) -> S {
+        let n = self.eval(delta);
         out[0] = n;
+        -n
     }
-}
-
-impl BuildElement for HertzDef {
-    fn build(&self, name: String, _: &Model) -> Result<Option<Box<dyn ForceElement>>, ParamError> {
-        Ok(Some(Box::new(HertzContact::new(name, self)?)))
-    }
-}
-
-impl ForceElement for HertzContact {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn quantities(&self) -> &[&'static str] {
-        &["force"]
-    }
-    fn bodies(&self) -> Vec<Option<usize>> {
-        vec![self.first.body, self.second.body]
-    }
-    generic_apply!();
-    fn potential_energy(&self, cx: &Context<'_>) -> f64 {
+    fn energy(&self, delta: f64) -> f64 {
         // integral of (x/G)^1.5 dx = 0.4 x^2.5 / G^1.5
-        let (d, _) = axial(cx, &self.first, &self.second, self.axis);
-        let x = (self.delta0 + d).max(0.0);
+        let x = delta.max(0.0);
         0.4 * x.powf(2.5) / self.g.powf(1.5)
     }
 }
+
+/// What the kind's tests name beside the kind.
+#[cfg(test)]
+use ferrovia_model::Point;
 
 #[cfg(test)]
 mod tests {

@@ -47,6 +47,7 @@ macro_rules! generic_apply {
 }
 
 mod air_drag;
+mod axial;
 mod bearing;
 mod bilinear_damper;
 mod brake_block;
@@ -69,14 +70,15 @@ pub mod signal;
 pub mod wheel_rail;
 
 pub use air_drag::AirDrag;
+pub use axial::{Along, Axial, AxialLaw};
 pub use bearing::Bearing;
 pub use bilinear_damper::BilinearDamper;
 pub use brake_block::BrakeBlock;
 pub use coupler::Coupler;
-pub use friction::Friction;
+pub use friction::{Friction, SlidingFriction};
 pub use gravity::Gravity;
 pub use hertz::HertzContact;
-pub use point_to_point::PointToPoint;
+pub use point_to_point::{PointToPoint, Tension};
 pub use rigid_contact::RigidContact;
 pub use spring_damper::SpringDamper;
 pub use unilateral::Unilateral;

@@ -8,106 +8,52 @@
 //! Reports `force` = T (tension positive).
 
 use ferrovia_expr::Scalar;
-use ferrovia_model::{Model, Point, PointToPointDef};
+use ferrovia_model::{Model, PointToPointDef};
 
-use super::BuildElement;
-use crate::laws::ParamError;
-use crate::{Context, ForceElement, Wrenches, add, dot, konst, scale, sub};
+use super::axial::{Axial, AxialLaw};
+use crate::Context;
 
-#[derive(Debug, Clone)]
-pub struct PointToPoint {
-    name: String,
-    first: Point,
-    second: Point,
-    /// Nominal positions of the points in the track frame.
-    p1: [f64; 3],
-    p2: [f64; 3],
-    l0: f64,
-    k: f64,
-    c: f64,
-    t0: f64,
+/// The point-to-point spring-damper: the [`Axial`] shell along the line
+/// over [`Tension`].
+pub type PointToPoint = Axial<Tension>;
+
+/// Linear tension with preload, T = k s + c s' + T0 at the extension s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tension {
+    /// Stiffness, N/m.
+    pub k: f64,
+    /// Damping, N s/m.
+    pub c: f64,
+    /// Preload T0, N.
+    pub t0: f64,
 }
 
 impl PointToPoint {
     pub fn new(name: String, d: &PointToPointDef, model: &Model) -> Self {
-        let PointToPointDef {
-            first,
-            second,
-            stiffness: k,
-            damping: c,
-            preload: t0,
-        } = *d;
-        let nominal = |p: &Point| {
-            p.body
-                .map_or(p.offset, |b| add(model.bodies[b].cg, p.offset))
+        let law = Tension {
+            k: d.stiffness,
+            c: d.damping,
+            t0: d.preload,
         };
-        let (p1, p2) = (nominal(&first), nominal(&second));
-        let d = sub(p1, p2);
-        PointToPoint {
-            name,
-            first,
-            second,
-            p1,
-            p2,
-            l0: dot(d, d).sqrt(),
-            k,
-            c,
-            t0,
-        }
+        Axial::along_line(name, d.first, d.second, model, law)
     }
+}
 
-    fn geometry<S: Scalar>(&self, cx: &Context<'_, S>) -> ([S; 3], S, S) {
-        let d = sub(
-            add(konst(self.p1), cx.kin.displacement(&self.first)),
-            add(konst(self.p2), cx.kin.displacement(&self.second)),
-        );
-        let l = dot(d, d).sqrt();
-        // The unit vector, zero for coincident points (-l >= 0).
-        let inv = S::select(-l, || S::c(0.0), || S::c(1.0) / l);
-        let e = scale(d, inv);
-        let ld = dot(
-            e,
-            sub(cx.kin.velocity(&self.first), cx.kin.velocity(&self.second)),
-        );
-        (e, l, ld)
-    }
-
-    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
-        let (e, l, ld) = self.geometry(cx);
-        let t = (l - self.l0) * self.k + ld * self.c + self.t0;
-        w.force_at(&self.first, scale(e, -t));
-        w.force_at(&self.second, scale(e, t));
+impl AxialLaw for Tension {
+    const QUANTITIES: &'static [&'static str] = &["force"];
+    fn force<S: Scalar>(&self, _: &Context<'_, S>, s: S, s_dot: S, out: &mut [S]) -> S {
+        let t = s * self.k + s_dot * self.c + self.t0;
         out[0] = t;
+        -t
     }
-}
-
-impl BuildElement for PointToPointDef {
-    fn build(
-        &self,
-        name: String,
-        model: &Model,
-    ) -> Result<Option<Box<dyn ForceElement>>, ParamError> {
-        Ok(Some(Box::new(PointToPoint::new(name, self, model))))
-    }
-}
-
-impl ForceElement for PointToPoint {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn quantities(&self) -> &[&'static str] {
-        &["force"]
-    }
-    fn bodies(&self) -> Vec<Option<usize>> {
-        vec![self.first.body, self.second.body]
-    }
-    generic_apply!();
-    fn potential_energy(&self, cx: &Context<'_>) -> f64 {
-        let (_, l, _) = self.geometry(cx);
-        let s = l - self.l0;
+    fn energy(&self, s: f64) -> f64 {
         0.5 * self.k * s * s + self.t0 * s
     }
 }
+
+/// What the kind's tests name beside the kind.
+#[cfg(test)]
+use {crate::ForceElement, ferrovia_model::Point};
 
 #[cfg(test)]
 mod tests {

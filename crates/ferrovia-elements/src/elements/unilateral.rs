@@ -5,91 +5,48 @@
 //! and `second` forward (+f). Reports `force` = f >= 0.
 
 use ferrovia_expr::Scalar;
-use ferrovia_model::{Model, Point, UnilateralDef};
+use ferrovia_model::UnilateralDef;
 
-use super::BuildElement;
+use super::axial::{Axial, AxialLaw};
 use crate::laws::ParamError;
 use crate::laws::unilateral::UnilateralSpringDamper as Law;
-use crate::{Context, ForceElement, Hinge, Piecewise, Wrenches, apply_axial, axial};
+use crate::{Context, Hinge};
 
-#[derive(Debug, Clone)]
-pub struct Unilateral {
-    name: String,
-    first: Point,
-    second: Point,
-    axis: usize,
-    r0: f64,
-    k: f64,
-    law: Law,
-}
+/// The unilateral stop: the [`Axial`] shell over the law that never pulls.
+pub type Unilateral = Axial<Law>;
 
 impl Unilateral {
-    #[allow(clippy::too_many_arguments)]
     pub fn new(name: String, d: &UnilateralDef) -> Result<Self, ParamError> {
-        let UnilateralDef {
-            first,
-            second,
-            axis,
-            stiffness: k,
-            damping: c,
-            initial_penetration: r0,
-        } = *d;
-        Ok(Unilateral {
-            name,
-            first,
-            second,
-            axis,
-            r0,
-            k,
-            law: Law::new(k, c)?,
-        })
+        let law = Law::new(d.stiffness, d.damping)?;
+        let r0 = d.initial_penetration;
+        Ok(Axial::along_axis(name, d.first, d.second, d.axis, r0, law))
     }
+}
 
-    fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
-        let (d, dv) = axial(cx, &self.first, &self.second, self.axis);
-        let f = self.law.eval(d + self.r0, dv);
-        apply_axial(w, &self.first, &self.second, self.axis, -f);
+impl AxialLaw for Law {
+    const QUANTITIES: &'static [&'static str] = &["force"];
+    fn force<S: Scalar>(&self, _: &Context<'_, S>, r: S, r_dot: S, out: &mut [S]) -> S {
+        let f = self.eval(r, r_dot);
         out[0] = f;
+        -f
     }
-}
-
-impl BuildElement for UnilateralDef {
-    fn build(&self, name: String, _: &Model) -> Result<Option<Box<dyn ForceElement>>, ParamError> {
-        Ok(Some(Box::new(Unilateral::new(name, self)?)))
-    }
-}
-
-impl ForceElement for Unilateral {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn quantities(&self) -> &[&'static str] {
-        &["force"]
-    }
-    fn bodies(&self) -> Vec<Option<usize>> {
-        vec![self.first.body, self.second.body]
-    }
-    generic_apply!();
-    fn potential_energy(&self, cx: &Context<'_>) -> f64 {
-        let (d, _) = axial(cx, &self.first, &self.second, self.axis);
-        let r = (self.r0 + d).max(0.0);
+    fn energy(&self, r: f64) -> f64 {
+        let r = r.max(0.0);
         0.5 * self.k * r * r
     }
     /// At rest f = k max(0, r): one hinge at r = 0 on the penetration r.
-    fn piecewise(&self) -> Option<Piecewise> {
-        Some(Piecewise {
-            first: self.first,
-            second: self.second,
-            axis: self.axis,
-            offset: self.r0,
-            hinges: vec![Hinge {
-                k: self.k,
-                c: 0.0,
-                two_sided: false,
-            }],
-        })
+    fn hinges(&self) -> Option<Vec<Hinge>> {
+        Some(vec![Hinge {
+            k: self.k,
+            c: 0.0,
+            two_sided: false,
+        }])
     }
 }
+
+/// What the kind's tests name beside the kind.
+#[cfg(test)]
+use {crate::ForceElement, ferrovia_model::Point};
 
 #[cfg(test)]
 mod tests {
