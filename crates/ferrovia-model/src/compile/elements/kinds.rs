@@ -3,6 +3,42 @@
 
 use super::*;
 
+/// A command of time (a brake block's force F_t(t), a clamp's command):
+/// `value` compiled with `t` as variable 0 and the parameters `p` as
+/// constants; None after a located diagnostic per name that resolves to
+/// neither (`hint` says what the command may use).
+fn time_command(
+    cx: &mut Cx,
+    value: &Value,
+    path: &str,
+    p: &BTreeMap<String, f64>,
+    hint: &str,
+) -> Option<Expr> {
+    let ast = cx.parse_value(value, path)?;
+    let compiled = Expr::compile(
+        &ast,
+        &|n: &str| {
+            if n == "t" {
+                Some(Symbol::Var(0))
+            } else {
+                p.get(n).map(|v| Symbol::Const(*v))
+            }
+        },
+        &|_: &str| None,
+    );
+    match compiled {
+        Ok(e) => Some(e),
+        Err(errs) => {
+            let mut names: Vec<&str> = p.keys().map(String::as_str).collect();
+            names.push("t");
+            for er in errs {
+                cx.resolve_error(&er, value, path, "parameter", hint, &names, &[]);
+            }
+            None
+        }
+    }
+}
+
 impl CompileElement for spec::SpringDamperSpec {
     type Def = SpringDamperDef;
 
@@ -234,29 +270,13 @@ impl CompileElement for spec::BrakeBlockSpec {
             friction,
             regularisation,
         } = self;
-        let fp = f("force");
-        let ast = cx.parse_value(force, &fp)?;
-        let force = match Expr::compile(
-            &ast,
-            &|n: &str| {
-                if n == "t" {
-                    Some(Symbol::Var(0))
-                } else {
-                    p.get(n).map(|v| Symbol::Const(*v))
-                }
-            },
-            &|_: &str| None,
-        ) {
-            Ok(e) => e,
-            Err(errs) => {
-                let mut names: Vec<&str> = p.keys().map(String::as_str).collect();
-                names.push("t");
-                for er in errs {
-                    cx.resolve_error(&er, force, &fp, "parameter", "the block force may use `t`, parameters and built-in functions, e.g. `Ft_max*min(1, t/Ft_rise)`", &names, &[]);
-                }
-                return None;
-            }
-        };
+        let force = time_command(
+            cx,
+            force,
+            &f("force"),
+            p,
+            "the block force may use `t`, parameters and built-in functions, e.g. `Ft_max*min(1, t/Ft_rise)`",
+        )?;
         Some(BrakeBlockDef {
             wheel: cx.body_ref(wheel, &f("wheel"), c)?,
             carrier: cx.attach(carrier, &f("carrier"), c)?,
@@ -470,29 +490,13 @@ impl CompileElement for spec::ClampSpec {
             gain,
             force,
         } = self;
-        let fp = f("force");
-        let ast = cx.parse_value(force, &fp)?;
-        let force = match Expr::compile(
-            &ast,
-            &|n: &str| {
-                if n == "t" {
-                    Some(Symbol::Var(0))
-                } else {
-                    p.get(n).map(|v| Symbol::Const(*v))
-                }
-            },
-            &|_: &str| None,
-        ) {
-            Ok(e) => e,
-            Err(errs) => {
-                let mut names: Vec<&str> = p.keys().map(String::as_str).collect();
-                names.push("t");
-                for er in errs {
-                    cx.resolve_error(&er, force, &fp, "parameter", "the clamp command may use `t`, parameters and built-in functions, e.g. `F_B*min(1, t/t_ramp)`", &names, &[]);
-                }
-                return None;
-            }
-        };
+        let force = time_command(
+            cx,
+            force,
+            &f("force"),
+            p,
+            "the clamp command may use `t`, parameters and built-in functions, e.g. `F_B*min(1, t/t_ramp)`",
+        )?;
         Some(ClampDef {
             first: cx.attach(first, &f("first"), c)?,
             second: cx.attach(second, &f("second"), c)?,
