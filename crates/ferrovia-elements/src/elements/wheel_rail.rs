@@ -44,7 +44,7 @@ use ferrovia_expr::Scalar;
 use ferrovia_model::{ContactGeometryDef, Model, Point, WheelRailDef};
 
 use super::BuildElement;
-use super::contact_geometry::{Cone, ContactGeometry, ContactPoint};
+use super::contact_geometry::{Cone, ContactGeometry, ContactPoint, ProfileTable};
 use super::rail::{Rail, Side, positive};
 use crate::laws::shen_hedrick_elkins::she_factor;
 use crate::laws::{ParamError, non_negative};
@@ -205,18 +205,22 @@ impl WheelRail {
 
 impl BuildElement for WheelRailDef {
     fn build(&self, name: String, _: &Model) -> Result<Option<Box<dyn ForceElement>>, ParamError> {
-        let geometry = match self.geometry {
-            ContactGeometryDef::Cone {
-                conicity,
-                rail_head_radius,
-            } => ContactGeometry::Cone(Cone::new(
-                conicity,
-                self.r0,
-                rail_head_radius,
-                self.young,
-                self.poisson,
-            )?),
-        };
+        let geometry =
+            match &self.geometry {
+                &ContactGeometryDef::Cone {
+                    conicity,
+                    rail_head_radius,
+                } => ContactGeometry::Cone(Cone::new(
+                    conicity,
+                    self.r0,
+                    rail_head_radius,
+                    self.young,
+                    self.poisson,
+                )?),
+                ContactGeometryDef::Profiles(table) => ContactGeometry::Profiles(
+                    ProfileTable::new(table.clone(), self.r0, self.b0, self.young, self.poisson)?,
+                ),
+            };
         let p = WheelRailParams {
             wheelset: self.wheelset,
             side: self.side.into(),
@@ -253,7 +257,27 @@ impl ForceElement for WheelRail {
         false
     }
 
-    generic_apply!();
+    fn apply(&self, cx: &Context<'_>, w: &mut Wrenches<'_>, out: &mut [f64]) {
+        self.apply_s(cx, w, out)
+    }
+
+    /// The cone's geometry is recorded; a profile table is numeric and
+    /// refused (the run interprets the model).
+    fn trace(
+        &self,
+        cx: &Context<'_, ferrovia_expr::Sym>,
+        w: &mut Wrenches<'_, ferrovia_expr::Sym>,
+        out: &mut [ferrovia_expr::Sym],
+    ) -> Result<(), crate::Untraceable> {
+        if !self.p.geometry.traceable() {
+            return Err(crate::Untraceable {
+                element: self.name.clone(),
+                kind: "wheel_rail on profile tables",
+            });
+        }
+        self.apply_s(cx, w, out);
+        Ok(())
+    }
 
     /// The Hertz spring's energy, the integral of N over delta:
     /// (2/5) N delta for delta > 0.

@@ -224,17 +224,21 @@ pub struct FlangeDef {
 }
 
 /// A `wheel_rail` contact geometry, evaluated.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub enum ContactGeometryDef {
     /// Conicity lam (rad) and rail head radius R_rh (m).
     Cone {
         conicity: f64,
         rail_head_radius: f64,
     },
+    /// The rigid contact table of the profiles, built once by compile
+    /// (shared by the wheels and wheel_rail elements that use the same
+    /// profiles and placement).
+    Profiles(std::sync::Arc<ferrovia_contact::ContactTable>),
 }
 
 /// `wheel_rail`: Hertz normal force and SHE-saturated Kalker creep forces.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct WheelRailDef {
     pub wheelset: usize,
     pub side: crate::spec::RailSide,

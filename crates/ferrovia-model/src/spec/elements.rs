@@ -450,6 +450,60 @@ pub enum ContactGeometrySpec {
         /// Transverse radius R_rh of the rail head, m (> 0).
         rail_head_radius: Value,
     },
+    /// Rigid contact tables of a wheel profile on a rail profile (both
+    /// wheels and rails the same profiles, mirrored), computed once over
+    /// the wheelset's lateral displacement y relative to the rail: rolling
+    /// radius, contact angle, contact point, and the Hertz ellipse from the
+    /// profiles' own curvatures there. The element's `r0` is the wheel
+    /// profile's nominal radius at its origin.
+    Profiles {
+        /// Wheel profile: SIMPACK `.prw` or a two-column file (y z with
+        /// `# units:`, `# y:`, `# z:` declarations), relative to the model file.
+        wheel: String,
+        /// Rail profile: SIMPACK `.prr` or a two-column file, relative to the model file.
+        rail: String,
+        /// Track gauge, m, measured `gauge_height` below the rail top.
+        #[serde(default = "gauge")]
+        gauge: Value,
+        /// Depth of the gauge point below the rail top, m.
+        #[serde(default = "gauge_height")]
+        gauge_height: Value,
+        /// Rail inclination, rad (atan(1/40) for 1:40); 0 when it is inside the rail profile.
+        #[serde(default = "zero")]
+        inclination: Value,
+        /// Flange-back distance of the wheelset, m.
+        #[serde(default = "fb_dist")]
+        fb_dist: Value,
+        /// Lateral position of the flange back in the wheel profile, m.
+        #[serde(default = "fb_pos")]
+        fb_pos: Value,
+        /// The table covers -y_max <= y <= y_max, m (> 0); a wheelset
+        /// outside stops the run with an error naming the element.
+        #[serde(default = "y_max")]
+        y_max: Value,
+        /// Grid step of the table, m (> 0, dividing y_max).
+        #[serde(default = "y_step")]
+        y_step: Value,
+    },
+}
+
+fn gauge() -> Value {
+    Value::Number(1.435)
+}
+fn gauge_height() -> Value {
+    Value::Number(0.014)
+}
+fn fb_dist() -> Value {
+    Value::Number(1.360)
+}
+fn fb_pos() -> Value {
+    Value::Number(-0.070)
+}
+fn y_max() -> Value {
+    Value::Number(0.012)
+}
+fn y_step() -> Value {
+    Value::Number(1e-4)
 }
 
 impl Rename for ContactGeometrySpec {
@@ -461,6 +515,28 @@ impl Rename for ContactGeometrySpec {
             } => ContactGeometrySpec::Cone {
                 conicity: conicity.rename(r),
                 rail_head_radius: rail_head_radius.rename(r),
+            },
+            // Files stay as written; the numbers may name parameters.
+            ContactGeometrySpec::Profiles {
+                wheel,
+                rail,
+                gauge,
+                gauge_height,
+                inclination,
+                fb_dist,
+                fb_pos,
+                y_max,
+                y_step,
+            } => ContactGeometrySpec::Profiles {
+                wheel: wheel.clone(),
+                rail: rail.clone(),
+                gauge: gauge.rename(r),
+                gauge_height: gauge_height.rename(r),
+                inclination: inclination.rename(r),
+                fb_dist: fb_dist.rename(r),
+                fb_pos: fb_pos.rename(r),
+                y_max: y_max.rename(r),
+                y_step: y_step.rename(r),
             },
         }
     }
@@ -485,7 +561,8 @@ element_spec! {
         pub r0: Value,
         /// The rail under the wheel; its speed V is also the creepages' V.
         pub rail: RailSpec,
-        /// Contact geometry, e.g. `{ kind: cone, conicity: 0.1, rail_head_radius: 0.3 }`.
+        /// Contact geometry, e.g. `{ kind: cone, conicity: 0.1, rail_head_radius: 0.3 }`
+        /// or `{ kind: profiles, wheel: s1002.prw, rail: uic60.prr }`.
         pub geometry: ContactGeometrySpec,
         /// Hertz constant G, m/N^(2/3) (> 0).
         pub g: Value,

@@ -446,6 +446,41 @@ impl CompileElement for spec::WheelRailSpec {
                     ),
                 }
             }
+            spec::ContactGeometrySpec::Profiles {
+                wheel,
+                rail,
+                gauge,
+                gauge_height,
+                inclination,
+                fb_dist,
+                fb_pos,
+                y_max,
+                y_step,
+            } => {
+                let g = |s: &str| f(&format!("geometry.{s}"));
+                let placement = ferrovia_contact::Placement {
+                    gauge: cx.positive(gauge, &g("gauge"), p),
+                    gauge_height: cx.nonneg(gauge_height, &g("gauge_height"), p),
+                    inclination: cx.num(inclination, &g("inclination"), p),
+                    cant: 0.0,
+                    fb_dist: cx.positive(fb_dist, &g("fb_dist"), p),
+                    fb_pos: cx.num(fb_pos, &g("fb_pos"), p),
+                    r_nom: cx.positive(r0, &f("r0"), p),
+                };
+                let input = super::profiles::ProfilesInput {
+                    wheel,
+                    rail,
+                    placement,
+                    y_max: cx.positive(y_max, &g("y_max"), p),
+                    y_step: cx.positive(y_step, &g("y_step"), p),
+                };
+                let ok = cx.diags.iter().all(|d| !d.path.starts_with(path));
+                ContactGeometryDef::Profiles(if ok {
+                    super::profiles::contact_table(cx, &input, path)?
+                } else {
+                    return None;
+                })
+            }
         };
         let nu = cx.num(poisson, &f("poisson"), p);
         if nu != 0.25 {

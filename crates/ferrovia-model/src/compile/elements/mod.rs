@@ -1,6 +1,7 @@
 //! The elements section: parameters, attachments and references of each kind.
 
 mod kinds;
+mod profiles;
 
 use super::*;
 
