@@ -280,6 +280,13 @@ pub trait ForceElement: Send + Sync + std::fmt::Debug {
     /// `Context::signals[at[k]]`.
     fn bind_signals(&mut self, _at: &[usize]) {}
 
+    /// Why the element cannot be evaluated at `cx`, when it knows (a
+    /// wheelset outside its contact table): asked only after an evaluation
+    /// gave a non-finite F, to name the cause. Never on the hot path.
+    fn diagnose(&self, _cx: &Context<'_>) -> Option<String> {
+        None
+    }
+
     /// Potential energy stored in the element (J), for energy balances.
     fn potential_energy(&self, _cx: &Context<'_>) -> f64 {
         0.0

@@ -84,6 +84,13 @@ pub enum EomError {
     },
     #[error("the mass matrix is singular at t = {t} s")]
     Singular { t: f64 },
+    /// An element explains why F is not finite (`ForceElement::diagnose`).
+    #[error("element `{element}` at t = {t} s: {message}")]
+    Element {
+        element: String,
+        t: f64,
+        message: String,
+    },
     #[error(
         "this workspace is for the sparse path only (System::sparse_workspace): use evaluate_sparse and solve_sparse, or System::workspace"
     )]

@@ -279,6 +279,26 @@ impl ForceElement for WheelRail {
         Ok(())
     }
 
+    /// A wheelset outside its profile table.
+    fn diagnose(&self, cx: &Context<'_>) -> Option<String> {
+        let ContactGeometry::Profiles(t) = &self.p.geometry else {
+            return None;
+        };
+        let p = &self.p;
+        let s = p.rail.position(cx.t);
+        let dy = cx.kin.u[p.wheelset][1] - p.rail.lateral(cx.functions, s);
+        let (lo, hi) = t.table().y_range();
+        (!t.contains(dy * p.side.sign())).then(|| {
+            format!(
+                "the wheelset's lateral displacement relative to the rail, {:.3} mm, is outside the \
+                 contact table ({:.3} to {:.3} mm); widen the geometry's y_max",
+                dy * 1e3,
+                lo * 1e3,
+                hi * 1e3
+            )
+        })
+    }
+
     /// The Hertz spring's energy, the integral of N over delta:
     /// (2/5) N delta for delta > 0.
     fn potential_energy(&self, cx: &Context<'_>) -> f64 {

@@ -16,7 +16,7 @@ impl System {
         }
         ws.qdd.as_mut_slice().copy_from_slice(ws.f.as_slice());
         if !ws.lu.solve(ws.m.as_slice(), ws.qdd.as_mut_slice()) {
-            return Err(EomError::Singular { t: ws.t });
+            return Err(self.diagnose(ws).unwrap_or(EomError::Singular { t: ws.t }));
         }
         self.finish_reactions(ws);
         Ok(())
@@ -38,7 +38,7 @@ impl System {
             let (a, b) = (&mut ws.block.0, &mut ws.block.1);
             let x = ws.qdd.as_mut_slice();
             if !blocks.solve(ws.m_sparse.data(), ws.f.as_slice(), x, (a, b)) {
-                return Err(singular);
+                return Err(self.diagnose(ws).unwrap_or(singular));
             }
         } else {
             let (indptr, indices) = (ws.m_sparse.indptr(), ws.m_sparse.indices());
@@ -70,10 +70,31 @@ impl System {
             scale = scale.max(s);
         }
         if ws.qdd.iter().any(|x| !x.is_finite()) || res > 1e-8 * scale {
-            return Err(singular);
+            return Err(self.diagnose(ws).unwrap_or(singular));
         }
         self.finish_reactions(ws);
         Ok(())
+    }
+
+    /// The element that explains a non-finite F of the last evaluation, if
+    /// one does (error path only).
+    fn diagnose(&self, ws: &Workspace) -> Option<EomError> {
+        if ws.f.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        let cx = ferrovia_elements::Context {
+            t: ws.t,
+            kin: ferrovia_elements::Kinematics { u: &ws.u, v: &ws.v },
+            functions: &self.functions,
+            signals: &ws.tape_buf,
+        };
+        self.elements.iter().find_map(|e| {
+            e.diagnose(&cx).map(|message| EomError::Element {
+                element: e.name().to_string(),
+                t: ws.t,
+                message,
+            })
+        })
     }
 
     pub(super) fn finish_reactions(&self, ws: &mut Workspace) {
