@@ -1,11 +1,16 @@
 //! `models/wheelset-s1002.yaml`: a wheelset on the S1002/UIC60 contact
 //! table through the whole chain (YAML, compile, build, evaluate), checked
 //! against the statics it must reproduce, and a wheelset that leaves the
-//! table stopped with an error that names the element.
+//! table stopped with an error that names the element; the table lookup
+//! on the hot path allocates nothing.
 
 use std::path::Path;
 
+use ferrovia_alloc_count::{Counting, allocations};
 use ferrovia_eom::{EomError, System};
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
 
 fn system() -> System {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/wheelset-s1002.yaml");
@@ -74,4 +79,23 @@ fn a_wheelset_outside_the_table_is_an_error_that_names_the_element() {
         "{msg}"
     );
     assert!(msg.contains("y_max"), "{msg}");
+}
+
+#[test]
+fn the_table_lookup_allocates_nothing_per_evaluation() {
+    let sys = system();
+    let mut q = vec![0.0; sys.n()];
+    let mut qd = vec![0.0; sys.n()];
+    let y = index(&sys, "w.y");
+    let mut ws = sys.workspace();
+    sys.accelerations(&mut ws, 0.0, &q, &qd).expect("warm-up");
+    let n = allocations(|| {
+        for k in 0..50 {
+            q[y] = 1e-4 * k as f64 - 2.5e-3; // across the table's cells
+            qd[y] = 0.01;
+            sys.accelerations(&mut ws, 1e-3 * k as f64, &q, &qd)
+                .expect("accelerations");
+        }
+    });
+    assert_eq!(n, 0, "allocations in 50 evaluations");
 }

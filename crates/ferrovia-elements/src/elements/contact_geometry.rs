@@ -60,6 +60,20 @@ pub struct ContactPoint<S> {
     pub kalker: [S; 4],
 }
 
+/// Kalker's coefficients are tabulated at nu = 0.25 only: other values are
+/// refused.
+fn kalker_nu(nu: f64) -> Result<(), ParamError> {
+    if nu == 0.25 {
+        return Ok(());
+    }
+    Err(ParamError::OutOfRange {
+        name: "nu",
+        value: nu,
+        min: 0.25,
+        max: 0.25,
+    })
+}
+
 /// A conical tread of equivalent conicity lam on a rail head of transverse
 /// radius R_rh: `approach = delta_r = lam y_out`, `gamma = spin = lam`,
 /// `shift = 0`,
@@ -80,14 +94,7 @@ impl Cone {
     /// refused).
     pub fn new(lam: f64, r0: f64, r_rh: f64, e: f64, nu: f64) -> Result<Self, ParamError> {
         let lam = crate::laws::non_negative("lam", lam)?;
-        if nu != 0.25 {
-            return Err(ParamError::OutOfRange {
-                name: "nu",
-                value: nu,
-                min: 0.25,
-                max: 0.25,
-            });
-        }
+        kalker_nu(nu)?;
         let ellipse = HertzEllipse::cone_on_rail_head(r0, r_rh, e, nu)?;
         let kalker = KalkerCoefficients::nu_025(ellipse.ratio())?;
         Ok(Cone {
@@ -215,14 +222,7 @@ impl ProfileTable {
         nu: f64,
     ) -> Result<Self, ParamError> {
         let e = super::rail::positive("E", e)?;
-        if nu != 0.25 {
-            return Err(ParamError::OutOfRange {
-                name: "nu",
-                value: nu,
-                min: 0.25,
-                max: 0.25,
-            });
-        }
+        kalker_nu(nu)?;
         let shape = Shape::new(e / (2.0 * (1.0 - nu * nu)))?;
         let (tlo, thi) = shape.t_range();
         let nodes = table.solutions.iter().map(|s| *s.wheels[0].primary());
