@@ -3,6 +3,42 @@
 
 use super::*;
 
+/// A command of time (a brake block's force F_t(t), a clamp's command):
+/// `value` compiled with `t` as variable 0 and the parameters `p` as
+/// constants; None after a located diagnostic per name that resolves to
+/// neither (`hint` says what the command may use).
+fn time_command(
+    cx: &mut Cx,
+    value: &Value,
+    path: &str,
+    p: &BTreeMap<String, f64>,
+    hint: &str,
+) -> Option<Expr> {
+    let ast = cx.parse_value(value, path)?;
+    let compiled = Expr::compile(
+        &ast,
+        &|n: &str| {
+            if n == "t" {
+                Some(Symbol::Var(0))
+            } else {
+                p.get(n).map(|v| Symbol::Const(*v))
+            }
+        },
+        &|_: &str| None,
+    );
+    match compiled {
+        Ok(e) => Some(e),
+        Err(errs) => {
+            let mut names: Vec<&str> = p.keys().map(String::as_str).collect();
+            names.push("t");
+            for er in errs {
+                cx.resolve_error(&er, value, path, "parameter", hint, &names, &[]);
+            }
+            None
+        }
+    }
+}
+
 impl CompileElement for spec::SpringDamperSpec {
     type Def = SpringDamperDef;
 
@@ -234,29 +270,13 @@ impl CompileElement for spec::BrakeBlockSpec {
             friction,
             regularisation,
         } = self;
-        let fp = f("force");
-        let ast = cx.parse_value(force, &fp)?;
-        let force = match Expr::compile(
-            &ast,
-            &|n: &str| {
-                if n == "t" {
-                    Some(Symbol::Var(0))
-                } else {
-                    p.get(n).map(|v| Symbol::Const(*v))
-                }
-            },
-            &|_: &str| None,
-        ) {
-            Ok(e) => e,
-            Err(errs) => {
-                let mut names: Vec<&str> = p.keys().map(String::as_str).collect();
-                names.push("t");
-                for er in errs {
-                    cx.resolve_error(&er, force, &fp, "parameter", "the block force may use `t`, parameters and built-in functions, e.g. `Ft_max*min(1, t/Ft_rise)`", &names, &[]);
-                }
-                return None;
-            }
-        };
+        let force = time_command(
+            cx,
+            force,
+            &f("force"),
+            p,
+            "the block force may use `t`, parameters and built-in functions, e.g. `Ft_max*min(1, t/Ft_rise)`",
+        )?;
         Some(BrakeBlockDef {
             wheel: cx.body_ref(wheel, &f("wheel"), c)?,
             carrier: cx.attach(carrier, &f("carrier"), c)?,
@@ -426,6 +446,41 @@ impl CompileElement for spec::WheelRailSpec {
                     ),
                 }
             }
+            spec::ContactGeometrySpec::Profiles {
+                wheel,
+                rail,
+                gauge,
+                gauge_height,
+                inclination,
+                fb_dist,
+                fb_pos,
+                y_max,
+                y_step,
+            } => {
+                let g = |s: &str| f(&format!("geometry.{s}"));
+                let placement = ferrovia_contact::Placement {
+                    gauge: cx.positive(gauge, &g("gauge"), p),
+                    gauge_height: cx.nonneg(gauge_height, &g("gauge_height"), p),
+                    inclination: cx.num(inclination, &g("inclination"), p),
+                    cant: 0.0,
+                    fb_dist: cx.positive(fb_dist, &g("fb_dist"), p),
+                    fb_pos: cx.num(fb_pos, &g("fb_pos"), p),
+                    r_nom: cx.positive(r0, &f("r0"), p),
+                };
+                let input = super::profiles::ProfilesInput {
+                    wheel,
+                    rail,
+                    placement,
+                    y_max: cx.positive(y_max, &g("y_max"), p),
+                    y_step: cx.positive(y_step, &g("y_step"), p),
+                };
+                let ok = cx.diags.iter().all(|d| !d.path.starts_with(path));
+                ContactGeometryDef::Profiles(if ok {
+                    super::profiles::contact_table(cx, &input, path)?
+                } else {
+                    return None;
+                })
+            }
         };
         let nu = cx.num(poisson, &f("poisson"), p);
         if nu != 0.25 {
@@ -470,29 +525,13 @@ impl CompileElement for spec::ClampSpec {
             gain,
             force,
         } = self;
-        let fp = f("force");
-        let ast = cx.parse_value(force, &fp)?;
-        let force = match Expr::compile(
-            &ast,
-            &|n: &str| {
-                if n == "t" {
-                    Some(Symbol::Var(0))
-                } else {
-                    p.get(n).map(|v| Symbol::Const(*v))
-                }
-            },
-            &|_: &str| None,
-        ) {
-            Ok(e) => e,
-            Err(errs) => {
-                let mut names: Vec<&str> = p.keys().map(String::as_str).collect();
-                names.push("t");
-                for er in errs {
-                    cx.resolve_error(&er, force, &fp, "parameter", "the clamp command may use `t`, parameters and built-in functions, e.g. `F_B*min(1, t/t_ramp)`", &names, &[]);
-                }
-                return None;
-            }
-        };
+        let force = time_command(
+            cx,
+            force,
+            &f("force"),
+            p,
+            "the clamp command may use `t`, parameters and built-in functions, e.g. `F_B*min(1, t/t_ramp)`",
+        )?;
         Some(ClampDef {
             first: cx.attach(first, &f("first"), c)?,
             second: cx.attach(second, &f("second"), c)?,
