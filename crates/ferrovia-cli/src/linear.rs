@@ -136,8 +136,8 @@ struct KinkJson<'a> {
     argument: f64,
 }
 
-fn kinks_json(lin: &Linearization) -> Vec<KinkJson<'_>> {
-    lin.kinks
+fn kinks_json(kinks: &[ferrovia_linear::Kink]) -> Vec<KinkJson<'_>> {
+    kinks
         .iter()
         .map(|k| KinkJson {
             element: k.element.as_deref(),
@@ -150,16 +150,20 @@ fn kinks_json(lin: &Linearization) -> Vec<KinkJson<'_>> {
 /// One line per kink on stderr, so a reader of the table or of the modes knows.
 fn note_kinks(lin: &Linearization, style: Style) {
     for k in &lin.kinks {
-        eprintln!(
-            "{}: {} `{}` is at its switch (argument {:e}): linearised on the side the state is on",
-            style.error("note"),
-            k.element
-                .as_deref()
-                .map_or("a kinematic map".to_string(), |e| format!("element `{e}`:")),
-            k.operation,
-            k.argument
-        );
+        note_kink(k, style);
     }
+}
+
+fn note_kink(k: &ferrovia_linear::Kink, style: Style) {
+    eprintln!(
+        "{}: {} `{}` is at its switch (argument {:e}): linearised on the side the state is on",
+        style.error("note"),
+        k.element
+            .as_deref()
+            .map_or("a kinematic map".to_string(), |e| format!("element `{e}`:")),
+        k.operation,
+        k.argument
+    );
 }
 
 // ---------------------------------------------------------------- linearize
@@ -225,7 +229,7 @@ pub fn run_linearize(a: &LinearizeArgs, style: Style) -> Result<ExitCode> {
         c: rows(&lin.c),
         k: rows(&lin.k),
         a: rows(&am),
-        kinks: kinks_json(&lin),
+        kinks: kinks_json(&lin.kinks),
     };
     match a.format {
         Format::Json => {
@@ -280,8 +284,15 @@ modes first).
   \"coordinate_participation\", \"shape\": [[re, im] per coordinate]}], \"kinks\"}
 --plots DIR: mode_shapes.png (bars per coordinate), frequency_damping.png
 
+--sparse (automatic above 400 coordinates, or with --below): shift-invert
+Arnoldi on the sparse linearisation, one sparse LU of K + sigma C + sigma^2 M,
+never the dense A: the --count eigenvalues nearest --shift sigma (default -1
+1/s, next to the rigid modes), or with --below HZ every mode whose undamped
+natural frequency |lambda|/2pi is below HZ.
+
 Examples:
   ferrovia modes models/two-axle-wagon.yaml --scenario stop-braking --plots out/modes
+  ferrovia modes models/freight-train.yaml --set n_wagons=100 --below 5
 
 ",
     exit_codes!()
@@ -298,7 +309,23 @@ pub struct ModesArgs {
     /// Write PNG plots into DIR
     #[arg(long, value_name = "DIR")]
     pub plots: Option<PathBuf>,
+    /// Sparse shift-invert Arnoldi instead of the dense eigensolver
+    /// (automatic above SPARSE_ABOVE coordinates): the modes nearest --shift
+    #[arg(long)]
+    pub sparse: bool,
+    /// With the sparse solver: every mode with |lambda|/2pi below HZ
+    #[arg(long, value_name = "HZ", value_parser = parse_number)]
+    pub below: Option<f64>,
+    /// With the sparse solver: the eigenvalues of A to find, nearest --shift first
+    #[arg(long, default_value_t = 20)]
+    pub count: usize,
+    /// With the sparse solver: the real shift sigma, 1/s
+    #[arg(long, default_value_t = -1.0, allow_negative_numbers = true, value_parser = parse_number)]
+    pub shift: f64,
 }
+
+/// Above this many coordinates `modes` uses the sparse solver by itself.
+pub const SPARSE_ABOVE: usize = 400;
 
 fn kind_name(k: ModeKind) -> &'static str {
     match k {
@@ -345,13 +372,53 @@ fn modes_table(modes: &[Mode]) -> String {
 }
 
 pub fn run_modes(a: &ModesArgs, style: Style) -> Result<ExitCode> {
+    if let Some(f) = a.below
+        && !(f > 0.0 && f.is_finite())
+    {
+        bail!("--below {f} must be a positive frequency in Hz");
+    }
+    if a.count == 0 {
+        bail!("--count must be at least 1");
+    }
     let s = a.at.setup(&[], style)?;
-    let lin = linearize(&s, &a.at.model)?;
-    note_kinks(&lin, style);
-    let modes = ferrovia_linear::modes(&s.system, &lin)
-        .with_context(|| format!("no modes of `{}`", a.at.model.display()))?;
+    let sparse = a.sparse || a.below.is_some() || s.system.n() > SPARSE_ABOVE;
+    let (modes, kinks, how) = if sparse {
+        let mut lw = s
+            .system
+            .sparse_linear_workspace()
+            .with_context(|| format!("cannot linearise `{}`", a.at.model.display()))?;
+        let lin = s
+            .system
+            .linearize_sparse(&mut lw, s.t, &s.q, &s.qd)
+            .with_context(|| format!("cannot linearise `{}`", a.at.model.display()))?;
+        let opts = ferrovia_linear::SparseOptions {
+            shift: a.shift,
+            count: a.count,
+            below_hz: a.below,
+            ..Default::default()
+        };
+        let modes = ferrovia_linear::sparse_modes(&s.system, lin, &opts)
+            .with_context(|| format!("no modes of `{}`", a.at.model.display()))?;
+        let how = match a.below {
+            Some(f) => format!("sparse shift-invert, |lambda|/2pi below {} Hz", eng(f)),
+            None => format!(
+                "sparse shift-invert, the {} eigenvalues nearest {} 1/s",
+                a.count,
+                eng(a.shift)
+            ),
+        };
+        (modes, lin.kinks.clone(), how)
+    } else {
+        let lin = linearize(&s, &a.at.model)?;
+        let modes = ferrovia_linear::modes(&s.system, &lin)
+            .with_context(|| format!("no modes of `{}`", a.at.model.display()))?;
+        (modes, lin.kinks, "dense".to_string())
+    };
+    for k in &kinks {
+        note_kink(k, style);
+    }
     crate::emit(&format!(
-        "{}: {} modes at t = {} s\n{}",
+        "{}: {} modes at t = {} s ({how})\n{}",
         s.model.name,
         modes.len(),
         eng(s.t),
@@ -362,7 +429,7 @@ pub fn run_modes(a: &ModesArgs, style: Style) -> Result<ExitCode> {
             "model": s.model.name,
             "coordinates": s.system.coordinates(),
             "modes": modes,
-            "kinks": kinks_json(&lin),
+            "kinks": kinks_json(&kinks),
         });
         let body = serde_json::to_string_pretty(&json)? + "\n";
         std::fs::write(path, body).with_context(|| format!("cannot write {}", path.display()))?;

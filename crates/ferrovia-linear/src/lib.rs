@@ -6,6 +6,8 @@
 //!   eigensolver), natural frequency |Im lambda| / 2 pi, damping ratio
 //!   -Re lambda / |lambda|, rigid-body modes flagged, participation of each
 //!   body and coordinate as its share of the mode's kinetic energy;
+//! - [`sparse`]: the modes nearest a shift (or below a frequency) of large
+//!   models, by shift-invert Arnoldi over a sparse LU, without forming A;
 //! - [`frf`]: the receptance H(omega) = (K + i omega C - omega^2 M)^-1
 //!   between coordinates;
 //! - [`critical`]: the lowest parameter value where a mode's real part
@@ -16,11 +18,13 @@ pub mod critical;
 pub mod frf;
 pub mod modes;
 pub mod plot;
+pub mod sparse;
 
 pub use critical::{CriticalOptions, CriticalSpeed, LocusPoint, critical_value};
-pub use ferrovia_eom::{Kink, LinearWorkspace, Linearization, LinearizeError};
+pub use ferrovia_eom::{Kink, LinearWorkspace, Linearization, LinearizeError, SparseLinearization};
 pub use frf::{FrfPoint, receptance};
 pub use modes::{Mode, ModeKind, modes};
+pub use sparse::{SparseOptions, sparse_modes};
 
 /// Why an analysis failed.
 #[derive(Debug, thiserror::Error)]

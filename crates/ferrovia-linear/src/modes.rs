@@ -92,31 +92,81 @@ pub fn modes(system: &System, lin: &Linearization) -> Result<Vec<Mode>, LinearEr
     let lmax = (0..2 * n)
         .map(|k| s[k].re.hypot(s[k].im))
         .fold(1.0, f64::max);
-    let rigid_tol = 1e-7 * lmax;
-
     let ms = (&lin.m + lin.m.transpose()) * 0.5;
-    let mut ws = system.workspace();
-    system.evaluate(&mut ws, lin.t, &lin.q, &lin.qd)?;
-    let v0 = ws.v.clone();
-    let bodies = &system.model().bodies;
-    let mut qd = lin.qd.clone();
-
+    let mut shapes = ShapeMetrics::new(system, lin.t, &lin.q, &lin.qd, 1e-7 * lmax)?;
     let mut out = Vec::new();
     for k in 0..2 * n {
-        let (re, im) = (s[k].re, s[k].im);
-        if im < 0.0 {
+        if s[k].im < 0.0 {
             continue;
         }
+        let phi: Vec<(f64, f64)> = (0..n).map(|i| (u[(i, k)].re, u[(i, k)].im)).collect();
+        out.push(shapes.mode([s[k].re, s[k].im], phi, |p, i| {
+            p.iter().enumerate().fold((0.0, 0.0), |(r, m), (j, x)| {
+                (r + ms[(i, j)] * x.0, m + ms[(i, j)] * x.1)
+            })
+        })?);
+    }
+    sort_modes(&mut out);
+    Ok(out)
+}
+
+/// Turns an eigenvalue and its displacement half phi into a [`Mode`]:
+/// classification, scaling, kinetic-energy shares. Shared by the dense and
+/// the sparse solvers.
+pub(crate) struct ShapeMetrics<'s> {
+    system: &'s System,
+    t: f64,
+    q: &'s [f64],
+    qd0: &'s [f64],
+    qd: Vec<f64>,
+    ws: ferrovia_eom::Workspace,
+    v0: Vec<[f64; 6]>,
+    /// |lambda| at or below this is a rigid mode.
+    rigid_tol: f64,
+}
+
+impl<'s> ShapeMetrics<'s> {
+    pub(crate) fn new(
+        system: &'s System,
+        t: f64,
+        q: &'s [f64],
+        qd: &'s [f64],
+        rigid_tol: f64,
+    ) -> Result<Self, LinearError> {
+        // The sparse path: no dense n x n buffers for a large model.
+        let mut ws = system.sparse_workspace();
+        system.evaluate_sparse(&mut ws, t, q, qd)?;
+        let v0 = ws.v.clone();
+        Ok(ShapeMetrics {
+            system,
+            t,
+            q,
+            qd0: qd,
+            qd: qd.to_vec(),
+            ws,
+            v0,
+            rigid_tol,
+        })
+    }
+
+    /// `ms_row(phi, i)` is row i of the symmetric part of M times phi.
+    pub(crate) fn mode(
+        &mut self,
+        eigenvalue: [f64; 2],
+        mut phi: Vec<(f64, f64)>,
+        ms_row: impl Fn(&[(f64, f64)], usize) -> (f64, f64),
+    ) -> Result<Mode, LinearError> {
+        let n = phi.len();
+        let [re, im] = eigenvalue;
         let mag = re.hypot(im);
-        let kind = if mag <= rigid_tol {
+        let kind = if mag <= self.rigid_tol {
             ModeKind::Rigid
         } else if im <= 1e-9 * mag {
             ModeKind::Real
         } else {
             ModeKind::Oscillatory
         };
-        // phi: the displacement half, scaled by its largest entry.
-        let mut phi: Vec<(f64, f64)> = (0..n).map(|i| (u[(i, k)].re, u[(i, k)].im)).collect();
+        // phi scaled by its largest entry.
         let big = phi
             .iter()
             .copied()
@@ -134,23 +184,21 @@ pub fn modes(system: &System, lin: &Linearization) -> Result<Vec<Mode>, LinearEr
         // Coordinate shares: Re(conj(phi_i) (M_s phi)_i).
         let mut coord = vec![0.0; n];
         for (i, c) in coord.iter_mut().enumerate() {
-            let (mut mr, mut mi) = (0.0, 0.0);
-            for (j, p) in phi.iter().enumerate() {
-                mr += ms[(i, j)] * p.0;
-                mi += ms[(i, j)] * p.1;
-            }
+            let (mr, mi) = ms_row(&phi, i);
             *c = phi[i].0 * mr + phi[i].1 * mi;
         }
         normalise(&mut coord);
         // Body shares: |J_b phi|^2 in diag(m, m, m, I), real and imaginary parts.
+        let bodies = &self.system.model().bodies;
         let mut body = vec![0.0; bodies.len()];
         for part in 0..2 {
-            for i in 0..n {
-                qd[i] = lin.qd[i] + if part == 0 { phi[i].0 } else { phi[i].1 };
+            for ((v, v0), p) in self.qd.iter_mut().zip(self.qd0).zip(&phi) {
+                *v = v0 + if part == 0 { p.0 } else { p.1 };
             }
-            system.evaluate(&mut ws, lin.t, &lin.q, &qd)?;
+            self.system
+                .evaluate_sparse(&mut self.ws, self.t, self.q, &self.qd)?;
             for (b, e) in body.iter_mut().enumerate() {
-                let dv: Vec<f64> = (0..6).map(|c| ws.v[b][c] - v0[b][c]).collect();
+                let dv: Vec<f64> = (0..6).map(|c| self.ws.v[b][c] - self.v0[b][c]).collect();
                 let inertia = &bodies[b].inertia;
                 let mut rot = 0.0;
                 for r in 0..3 {
@@ -162,7 +210,7 @@ pub fn modes(system: &System, lin: &Linearization) -> Result<Vec<Mode>, LinearEr
             }
         }
         normalise(&mut body);
-        out.push(Mode {
+        Ok(Mode {
             eigenvalue: [re, im],
             frequency_hz: if kind == ModeKind::Oscillatory {
                 im / (2.0 * std::f64::consts::PI)
@@ -178,8 +226,12 @@ pub fn modes(system: &System, lin: &Linearization) -> Result<Vec<Mode>, LinearEr
                 .collect(),
             coordinate_participation: coord,
             shape: phi.iter().map(|p| [p.0, p.1]).collect(),
-        });
+        })
     }
+}
+
+/// Rigid modes first, then real, then oscillatory; by frequency, then |lambda|.
+pub(crate) fn sort_modes(out: &mut [Mode]) {
     let rank = |m: &Mode| match m.kind {
         ModeKind::Rigid => 0,
         ModeKind::Real => 1,
@@ -195,7 +247,6 @@ pub fn modes(system: &System, lin: &Linearization) -> Result<Vec<Mode>, LinearEr
                     .total_cmp(&b.eigenvalue[0].hypot(b.eigenvalue[1])),
             )
     });
-    Ok(out)
 }
 
 /// Divides by the sum (left as is when the sum vanishes).
