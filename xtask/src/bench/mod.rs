@@ -12,9 +12,15 @@ use anyhow::{Context, Result, bail};
 
 mod case_a;
 mod case_b;
+mod case_e;
 
 /// The cases, in the order of the table.
-const CASES: &[&Case] = &[&case_a::CASE, &case_a::COMPILED, &case_b::CASE];
+const CASES: &[&Case] = &[
+    &case_a::CASE,
+    &case_a::COMPILED,
+    &case_b::CASE,
+    &case_e::CASE,
+];
 
 /// Everything after this line in BENCHMARKS.md is kept as written by hand.
 const NOTES_MARKER: &str = "<!-- notes: kept by `cargo xtask bench` -->";
