@@ -153,41 +153,75 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// One Arnoldi run of dimension up to `m` from `start`; the Ritz pairs
-/// sorted by |theta| descending with their convergence.
+/// Removes from `w` its components along the orthonormal `basis` (twice,
+/// modified Gram-Schmidt); the coefficients are added to `coef` if given.
+fn orthogonalise(w: &mut [f64], basis: &[Vec<f64>], mut coef: Option<&mut [f64]>) {
+    for _ in 0..2 {
+        for (i, b) in basis.iter().enumerate() {
+            let c = dot(w, b);
+            if let Some(h) = coef.as_deref_mut() {
+                h[i] += c;
+            }
+            for (wk, bk) in w.iter_mut().zip(b) {
+                *wk -= c * bk;
+            }
+        }
+    }
+}
+
+/// The operator restricted to the state components that are not free and
+/// projected off the locked invariant subspace `locked`.
+fn apply_projected(
+    op: &mut ShiftInvert<'_>,
+    free: &[bool],
+    locked: &[Vec<f64>],
+    x: &[f64],
+    y: &mut [f64],
+) {
+    op.apply(x, y);
+    for (v, &f) in y.iter_mut().zip(free) {
+        if f {
+            *v = 0.0;
+        }
+    }
+    orthogonalise(y, locked, None);
+}
+
+/// One Arnoldi run of dimension up to `m` from `start` (orthogonal to
+/// `locked`): the Ritz values theta with their Ritz vectors (real and
+/// imaginary part) and convergence, by |theta| descending.
+#[allow(clippy::type_complexity)]
 fn arnoldi(
     op: &mut ShiftInvert<'_>,
+    free: &[bool],
+    locked: &[Vec<f64>],
     start: &[f64],
     m: usize,
     tol: f64,
-) -> Result<Vec<(Pair, bool)>, LinearError> {
+) -> Result<Vec<(c64, Vec<f64>, Vec<f64>, bool)>, LinearError> {
     let dim = start.len();
     let mut basis: Vec<Vec<f64>> = Vec::with_capacity(m + 1);
     let norm = dot(start, start).sqrt();
     basis.push(start.iter().map(|x| x / norm).collect());
     let mut h = Mat::<f64>::zeros(m + 1, m);
     let mut w = vec![0.0; dim];
+    let mut col = vec![0.0; m + 1];
     let mut size = m;
     for j in 0..m {
-        op.apply(&basis[j], &mut w);
+        apply_projected(op, free, locked, &basis[j], &mut w);
         let scale = dot(&w, &w).sqrt();
-        for _ in 0..2 {
-            for (i, b) in basis.iter().enumerate() {
-                let c = dot(&w, b);
-                h[(i, j)] += c;
-                for (wk, bk) in w.iter_mut().zip(b) {
-                    *wk -= c * bk;
-                }
-            }
+        col.fill(0.0);
+        orthogonalise(&mut w, &basis, Some(&mut col));
+        for (i, c) in col.iter().take(basis.len()).enumerate() {
+            h[(i, j)] = *c;
         }
         let beta = dot(&w, &w).sqrt();
-        h[(j + 1, j)] = beta;
-        if beta <= 1e-14 * scale.max(f64::MIN_POSITIVE) {
+        if beta <= 1e-12 * scale.max(f64::MIN_POSITIVE) {
             // An invariant subspace: its Ritz pairs are exact.
             size = j + 1;
-            h[(j + 1, j)] = 0.0;
             break;
         }
+        h[(j + 1, j)] = beta;
         basis.push(w.iter().map(|x| x / beta).collect());
     }
     let hm = h.submatrix(0, 0, size, size).to_owned();
@@ -203,51 +237,208 @@ fn arnoldi(
         let ynorm = (0..size).map(|i| y[(i, k)].norm_sqr()).sum::<f64>().sqrt();
         let residual = tail.abs() * y[(size - 1, k)].norm() / ynorm;
         let converged = residual <= tol * theta.norm();
-        let mut x = vec![c64::new(0.0, 0.0); dim];
+        let (mut re, mut im) = (vec![0.0; dim], vec![0.0; dim]);
         for (i, b) in basis.iter().take(size).enumerate() {
             let c = y[(i, k)];
-            for (xk, bk) in x.iter_mut().zip(b) {
-                *xk += c * *bk;
+            for ((r, m), bk) in re.iter_mut().zip(im.iter_mut()).zip(b) {
+                *r += c.re * bk;
+                *m += c.im * bk;
             }
         }
-        let lambda = c64::new(op.sigma, 0.0) + c64::new(1.0, 0.0) / theta;
-        out.push((theta.norm(), Pair { lambda, x }, converged));
+        out.push((theta, re, im, converged));
     }
-    out.sort_by(|a, b| b.0.total_cmp(&a.0));
-    Ok(out.into_iter().map(|(_, p, c)| (p, c)).collect())
+    out.sort_by(|a, b| b.0.norm().total_cmp(&a.0.norm()));
+    Ok(out)
 }
 
-/// The `count` eigenpairs nearest the shift, converged.
-fn nearest(
+/// When to stop locking eigenvalues.
+#[derive(Clone, Copy)]
+enum Wanted {
+    /// This many eigenvalues (conjugates counted apart).
+    Count(usize),
+    /// Every eigenvalue with |theta| at least this.
+    Above(f64),
+}
+
+/// Locks converged Ritz vectors (an orthonormal basis of an invariant
+/// subspace of the operator) run after run, each run on the operator
+/// projected off the locked subspace, so that repeated eigenvalues (the
+/// identical wagons of a train) are found as often as they occur; then the
+/// eigenpairs from the small matrix T = Q^T Op Q.
+fn locked_pairs(
     op: &mut ShiftInvert<'_>,
-    count: usize,
+    free: &[bool],
+    wanted: Wanted,
     opts: &SparseOptions,
 ) -> Result<Vec<Pair>, LinearError> {
     let dim = 2 * op.n;
-    let count = count.min(dim);
-    // A deterministic start vector with every component.
-    let mut start: Vec<f64> = (0..dim)
-        .map(|i| 1.0 + 0.5 * ((i as f64) * 0.618_033_988_75).fract())
-        .collect();
-    let mut m = (2 * count + 20).min(dim);
-    for _ in 0..opts.restarts.max(1) {
-        let pairs = arnoldi(op, &start, m, opts.tol)?;
-        let wanted = &pairs[..count.min(pairs.len())];
-        if wanted.len() == count && wanted.iter().all(|p| p.1) {
-            return Ok(pairs.into_iter().take(count).map(|p| p.0).collect());
+    let active = free.iter().filter(|f| !**f).count();
+    let mut locked: Vec<Vec<f64>> = Vec::new();
+    let target = |locked: usize| match wanted {
+        Wanted::Count(c) => c.min(active).saturating_sub(locked),
+        Wanted::Above(_) => 8,
+    };
+    let mut m = (2 * target(0) + 20).min(active);
+    let mut fails = 0;
+    let mut quiet = 0;
+    let mut seed = 0.0f64;
+    while locked.len() < active {
+        let need = target(locked.len());
+        if need == 0 {
+            break;
         }
-        start.fill(0.0);
-        for (p, _) in wanted {
-            for (s, x) in start.iter_mut().zip(&p.x) {
-                *s += x.re + x.im;
+        // A deterministic start vector with every active component.
+        let mut start: Vec<f64> = (0..dim)
+            .map(|i| {
+                if free[i] {
+                    0.0
+                } else {
+                    1.0 + 0.5 * ((i as f64 + seed) * 0.618_033_988_75).fract()
+                }
+            })
+            .collect();
+        seed += 1.0;
+        orthogonalise(&mut start, &locked, None);
+        let room = active - locked.len();
+        let pairs = arnoldi(op, free, &locked, &start, m.min(room), opts.tol)?;
+        let before = locked.len();
+        let mut done = false;
+        for (k, (theta, re, im, converged)) in pairs.iter().enumerate() {
+            if let Wanted::Above(limit) = wanted
+                && theta.norm() < limit
+            {
+                // Largest remaining below the limit: done once it is converged.
+                done = *converged;
+                break;
+            }
+            if !converged || k >= need.max(1) * 2 {
+                break;
+            }
+            if theta.im < 0.0 {
+                continue; // locked with its conjugate
+            }
+            for v in [re, im] {
+                let mut v = v.clone();
+                let n0 = dot(&v, &v).sqrt();
+                orthogonalise(&mut v, &locked, None);
+                let n1 = dot(&v, &v).sqrt();
+                if n1 > 1e-8 * n0 && n1 > 0.0 {
+                    locked.push(v.iter().map(|x| x / n1).collect());
+                }
             }
         }
-        m = (m + m / 2).min(dim);
+        if pairs.is_empty() {
+            break;
+        }
+        // Done when two runs from different start vectors in a row find
+        // nothing more above the limit (one start vector can be nearly
+        // blind to a copy of a repeated eigenvalue).
+        // A run that broke down early spanned an invariant subspace of its
+        // start vector only: it proves nothing about the rest.
+        let full = pairs.len() == m.min(room);
+        if done && locked.len() == before {
+            if full {
+                quiet += 1;
+            } else {
+                fails += 1;
+            }
+            if quiet >= 2 || fails > 4 * opts.restarts {
+                break;
+            }
+            continue;
+        }
+        quiet = 0;
+        if locked.len() == before {
+            fails += 1;
+            if fails > opts.restarts || m >= room {
+                return Err(LinearError::Eigen(format!(
+                    "shift-invert Arnoldi: no further eigenvalue near {} 1/s converged ({} locked)",
+                    op.sigma,
+                    locked.len()
+                )));
+            }
+            m = (m + m / 2).min(room);
+        } else {
+            fails = 0;
+        }
     }
-    Err(LinearError::Eigen(format!(
-        "shift-invert Arnoldi: the {count} eigenvalues nearest {} 1/s did not converge in {} runs",
-        op.sigma, opts.restarts
-    )))
+    // T = Q^T Op Q and its eigenpairs.
+    let k = locked.len();
+    let mut t = Mat::<f64>::zeros(k, k);
+    let mut w = vec![0.0; dim];
+    for (j, qj) in locked.iter().enumerate() {
+        apply_projected(op, free, &[], qj, &mut w);
+        for (i, qi) in locked.iter().enumerate() {
+            t[(i, j)] = dot(qi, &w);
+        }
+    }
+    let mut out: Vec<(f64, Pair)> = Vec::with_capacity(k);
+    if k == 0 {
+        return Ok(Vec::new());
+    }
+    let evd = t
+        .eigen()
+        .map_err(|e| LinearError::Eigen(format!("locked eigenvalues: {e:?}")))?;
+    let (s, y) = (evd.S().column_vector(), evd.U());
+    let (mut xr, mut xi) = (vec![0.0; dim], vec![0.0; dim]);
+    let (mut yr, mut yi) = (vec![0.0; dim], vec![0.0; dim]);
+    for j in 0..k {
+        let theta = s[j];
+        xr.fill(0.0);
+        xi.fill(0.0);
+        for (i, qi) in locked.iter().enumerate() {
+            let c = y[(i, j)];
+            for ((r, m), q) in xr.iter_mut().zip(xi.iter_mut()).zip(qi) {
+                *r += c.re * q;
+                *m += c.im * q;
+            }
+        }
+        // The free components of the eigenvector of A: with x_R the rest,
+        // Op [0; x_R] has x_F (theta + 1/sigma) there (A is block triangular).
+        op.apply(&xr, &mut yr);
+        op.apply(&xi, &mut yi);
+        let d = theta + c64::new(1.0 / op.sigma, 0.0);
+        let mut x: Vec<c64> = xr.iter().zip(&xi).map(|(r, i)| c64::new(*r, *i)).collect();
+        if d.norm() > 0.0 {
+            for (i, xv) in x.iter_mut().enumerate() {
+                if free[i] {
+                    *xv = c64::new(yr[i], yi[i]) / d;
+                }
+            }
+        }
+        let lambda = c64::new(op.sigma, 0.0) + c64::new(1.0, 0.0) / theta;
+        out.push((theta.norm(), Pair { lambda, x }));
+    }
+    out.sort_by(|a, b| b.0.total_cmp(&a.0));
+    Ok(out.into_iter().map(|p| p.1).collect())
+}
+
+/// The state components of x = [q, q'] that nothing depends on: q_j whose
+/// column of K is exactly zero (no force depends on it), and then q'_j of
+/// such a coordinate whose column of C is exactly zero too. A is block
+/// triangular in them, each one a zero eigenvalue (a rigid mode) that the
+/// Arnoldi iteration leaves out (a large cluster of defective zeros, as a
+/// train at rest has, stalls the Hessenberg eigensolver).
+fn free_components(lin: &SparseLinearization) -> Vec<bool> {
+    let n = lin.m.rows();
+    let mut k_used = vec![false; n];
+    let mut c_used = vec![false; n];
+    for (v, (_, j)) in lin.k.iter() {
+        if *v != 0.0 {
+            k_used[j] = true;
+        }
+    }
+    for (v, (_, j)) in lin.c.iter() {
+        if *v != 0.0 {
+            c_used[j] = true;
+        }
+    }
+    let mut free = vec![false; 2 * n];
+    for j in 0..n {
+        free[j] = !k_used[j];
+        free[n + j] = !k_used[j] && !c_used[j];
+    }
+    free
 }
 
 /// The modes of a sparse linearisation of `system` nearest `opts.shift`
@@ -264,26 +455,38 @@ pub fn sparse_modes(
         return Ok(Vec::new());
     }
     let mut op = ShiftInvert::new(lin, opts.shift)?;
-    let pairs = match opts.below_hz {
-        None => nearest(&mut op, opts.count, opts)?,
-        Some(f) => {
-            let radius = 2.0 * std::f64::consts::PI * f;
-            let mut count = opts.count.max(4);
-            loop {
-                let pairs = nearest(&mut op, count, opts)?;
-                let far = pairs
-                    .last()
-                    .map_or(0.0, |p| (p.lambda - c64::new(opts.shift, 0.0)).norm());
-                if far > radius + opts.shift.abs() || count >= 2 * n {
-                    break pairs
-                        .into_iter()
-                        .filter(|p| p.lambda.norm() <= radius)
-                        .collect();
-                }
-                count = (2 * count).min(2 * n);
-            }
-        }
+    let free = free_components(lin);
+    let wanted = match opts.below_hz {
+        None => Wanted::Count(opts.count),
+        // |lambda| <= r implies |lambda - sigma| <= r + |sigma|.
+        Some(f) => Wanted::Above(1.0 / (2.0 * std::f64::consts::PI * f + opts.shift.abs())),
     };
+    let mut pairs = locked_pairs(&mut op, &free, wanted, opts)?;
+    if let Some(f) = opts.below_hz {
+        let radius = 2.0 * std::f64::consts::PI * f;
+        pairs.retain(|p| p.lambda.norm() <= radius);
+    }
+    // The free components' rigid modes: one per component, the shape of
+    // the coordinate alone.
+    let mut rigid = Vec::new();
+    for (i, &f) in free.iter().enumerate() {
+        if f {
+            let mut x = vec![c64::new(0.0, 0.0); 2 * n];
+            x[i % n] = c64::new(1.0, 0.0);
+            rigid.push(Pair {
+                lambda: c64::new(0.0, 0.0),
+                x,
+            });
+        }
+    }
+    if let Wanted::Count(c) = wanted {
+        rigid.truncate(c);
+        // The rigid ones are the nearest when the shift is small; keep
+        // `count` eigenvalues in all.
+        let keep = c.saturating_sub(rigid.len());
+        pairs.truncate(keep);
+    }
+    pairs.extend(rigid);
     let diag = |m: &CsMat<f64>, i: usize| m.get(i, i).copied().unwrap_or(0.0);
     let lmax = (0..n)
         .map(|i| {

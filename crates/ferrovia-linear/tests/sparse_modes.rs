@@ -89,14 +89,21 @@ fn sparse_modes_of_a_short_train_match_the_dense_ones() {
         "{} inside",
         inside.len()
     );
-    for d in inside {
+    // As often as they occur: the four identical wagons repeat every
+    // eigenvalue of the wagon (rigid ones aside, whose dense
+    // multiplicities are blurred by their Jordan blocks).
+    for d in &inside {
+        let near = |e: &[f64; 2]| gap(d.eigenvalue, *e) < tol(d.eigenvalue);
+        let found = sparse.iter().filter(|m| near(&m.eigenvalue)).count();
+        let want = inside.iter().filter(|e| near(&e.eigenvalue)).count();
         assert!(
-            sparse
-                .iter()
-                .any(|m| gap(d.eigenvalue, m.eigenvalue) < tol(d.eigenvalue)),
+            found >= 1,
             "dense eigenvalue {:?} missing from the sparse modes",
             d.eigenvalue
         );
+        if d.kind != ModeKind::Rigid {
+            assert_eq!(found, want, "multiplicity of {:?}", d.eigenvalue);
+        }
     }
 }
 
