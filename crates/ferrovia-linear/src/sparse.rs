@@ -281,23 +281,27 @@ fn locked_pairs(
     let mut m = (2 * target(0) + 20).min(active);
     let mut fails = 0;
     let mut quiet = 0;
-    let mut seed = 0.0f64;
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
     while locked.len() < active {
         let need = target(locked.len());
         if need == 0 {
             break;
         }
-        // A deterministic start vector with every active component.
+        // A pseudo-random start vector (xorshift, reproducible) on the
+        // active components: a smooth one would barely see the
+        // antisymmetric combinations of identical wagons.
         let mut start: Vec<f64> = (0..dim)
             .map(|i| {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
                 if free[i] {
                     0.0
                 } else {
-                    1.0 + 0.5 * ((i as f64 + seed) * 0.618_033_988_75).fract()
+                    (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
                 }
             })
             .collect();
-        seed += 1.0;
         orthogonalise(&mut start, &locked, None);
         let room = active - locked.len();
         let pairs = arnoldi(op, free, &locked, &start, m.min(room), opts.tol)?;
