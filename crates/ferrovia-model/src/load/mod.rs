@@ -18,7 +18,9 @@ use crate::source::{Loc, Source, SourceMap};
 use crate::spec::Document;
 
 mod diagnostics;
+mod syntax;
 use diagnostics::*;
+use syntax::*;
 
 /// Limits that keep hostile or broken input in bounded time and memory.
 ///
