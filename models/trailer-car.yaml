@@ -1341,7 +1341,20 @@ scenarios:
       window: [1, 5]
       channels: ["b1.z''", b1.ry, "w1.z''", "w1.rx''", "w1.ry''", "hanger_w*.fz",
                  "pad_w1La.F_f", "pad_w2La.F_f", "prim_*_w1L.*", "prim_*_w2L.*",
-                 "contact_w*.Q", "contact_w*.Y", "contact_w*.Y_Q", "flange_w*.force"]
+                 "contact_w*.Q", "contact_w*.Y", "contact_w*.Y_Q", "contact_w*.dQ_Q0",
+                 "flange_w*.force"]
+      sums:
+        - { name: track_shift_w1, sliding_mean: 2/V,
+            channels: [contact_w1L.Y, contact_w1R.Y, flange_w1L.force, flange_w1R.force] }
+        - { name: track_shift_w2, sliding_mean: 2/V,
+            channels: [contact_w2L.Y, contact_w2R.Y, flange_w2L.force, flange_w2R.force] }
+        - { name: track_shift_w3, sliding_mean: 2/V,
+            channels: [contact_w3L.Y, contact_w3R.Y, flange_w3L.force, flange_w3R.force] }
+        - { name: track_shift_w4, sliding_mean: 2/V,
+            channels: [contact_w4L.Y, contact_w4R.Y, flange_w4L.force, flange_w4R.force] }
+        - { name: prim_z_w1L, channels: [prim_spring_w1L.fz, prim_vdamper_w1L.force] }
+        - { name: prim_z_w2L, channels: [prim_spring_w2L.fz, prim_vdamper_w2L.force] }
+        - { name: "w1.z''+d_p*w1.rx''", channels: ["w1.z''", "w1.rx''"], gains: [1, d_p] }
       spectra:
         channels: [pad_w1La.F_f, hanger_w1L.fz]
         lines: ["Omega0/(2*pi)", "2*Omega0/(2*pi)", "3*Omega0/(2*pi)", "6*Omega0/(2*pi)"]
@@ -1391,7 +1404,20 @@ scenarios:
       window: [1, 5]
       channels: ["b1.z''", b1.ry, "w1.z''", "w1.rx''", "w1.ry''", "hanger_w*.fz",
                  "pad_w1La.F_f", "pad_w2La.F_f", "prim_*_w1L.*", "prim_*_w2L.*",
-                 "contact_w*.Q", "contact_w*.Y", "contact_w*.Y_Q", "flange_w*.force"]
+                 "contact_w*.Q", "contact_w*.Y", "contact_w*.Y_Q", "contact_w*.dQ_Q0",
+                 "flange_w*.force"]
+      sums:
+        - { name: track_shift_w1, sliding_mean: 2/V,
+            channels: [contact_w1L.Y, contact_w1R.Y, flange_w1L.force, flange_w1R.force] }
+        - { name: track_shift_w2, sliding_mean: 2/V,
+            channels: [contact_w2L.Y, contact_w2R.Y, flange_w2L.force, flange_w2R.force] }
+        - { name: track_shift_w3, sliding_mean: 2/V,
+            channels: [contact_w3L.Y, contact_w3R.Y, flange_w3L.force, flange_w3R.force] }
+        - { name: track_shift_w4, sliding_mean: 2/V,
+            channels: [contact_w4L.Y, contact_w4R.Y, flange_w4L.force, flange_w4R.force] }
+        - { name: prim_z_w1L, channels: [prim_spring_w1L.fz, prim_vdamper_w1L.force] }
+        - { name: prim_z_w2L, channels: [prim_spring_w2L.fz, prim_vdamper_w2L.force] }
+        - { name: "w1.z''+d_p*w1.rx''", channels: ["w1.z''", "w1.rx''"], gains: [1, d_p] }
       spectra:
         channels: [pad_w1La.F_f, hanger_w1L.fz]
         lines: ["Omega0/(2*pi)", "2*Omega0/(2*pi)", "3*Omega0/(2*pi)", "6*Omega0/(2*pi)"]

@@ -376,7 +376,20 @@ for name, fb, default in [("unbraked", "0", True), ("braked", "F_B", False)]:
     w("      window: [1, 5]")
     w("      channels: [\"b1.z''\", b1.ry, \"w1.z''\", \"w1.rx''\", \"w1.ry''\", \"hanger_w*.fz\",")
     w("                 \"pad_w1La.F_f\", \"pad_w2La.F_f\", \"prim_*_w1L.*\", \"prim_*_w2L.*\",")
-    w("                 \"contact_w*.Q\", \"contact_w*.Y\", \"contact_w*.Y_Q\", \"flange_w*.force\"]")
+    w("                 \"contact_w*.Q\", \"contact_w*.Y\", \"contact_w*.Y_Q\", \"contact_w*.dQ_Q0\",")
+    w("                 \"flange_w*.force\"]")
+    # Assessment (EN 14363): the track-shift force of each wheelset, the sum
+    # of the rail's lateral forces on its two wheels (creep and normal, plus
+    # the flange stops), as a 2 m sliding mean (2/V s); and the spec's summed
+    # quantities (primary spring + damper, the wheel's vertical acceleration
+    # at the primary spring).
+    w("      sums:")
+    for i in range(1, 5):
+        w(f"        - {{ name: track_shift_w{i}, sliding_mean: 2/V,")
+        w(f"            channels: [contact_w{i}L.Y, contact_w{i}R.Y, flange_w{i}L.force, flange_w{i}R.force] }}")
+    for i in (1, 2):
+        w(f"        - {{ name: prim_z_w{i}L, channels: [prim_spring_w{i}L.fz, prim_vdamper_w{i}L.force] }}")
+    w("        - { name: \"w1.z''+d_p*w1.rx''\", channels: [\"w1.z''\", \"w1.rx''\"], gains: [1, d_p] }")
     w("      spectra:")
     w("        channels: [pad_w1La.F_f, hanger_w1L.fz]")
     w("        lines: [\"Omega0/(2*pi)\", \"2*Omega0/(2*pi)\", \"3*Omega0/(2*pi)\", \"6*Omega0/(2*pi)\"]")

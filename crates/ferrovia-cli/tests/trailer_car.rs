@@ -403,6 +403,32 @@ fn s1_every_branch() {
     ] {
         assert!((s.out(e, "force") - r).abs() <= 1e-9 * r.abs(), "{e}");
     }
+    // The assessment outputs from the reference's Q and Y: Y_Q = Y/Q (0 on
+    // lift-off), dQ_Q0 = (Q0 - Q)/Q0 with Q0 = P0 = g (m_c + 2 m_b + 4 m_w +
+    // 8 m_cal)/8 (the model's static_load; unloading positive, 1 at lift-off).
+    let p0 = 9.81 * (43_862.5 + 2.0 * 2400.0 + 4.0 * 1850.0 + 8.0 * 40.0) / 8.0;
+    assert!((p0 - 69139.040625f64).abs() < 1e-9);
+    let refs = reference("S1");
+    let mut assessed = 0;
+    for (element, q) in refs.iter().filter(|(e, _)| e.starts_with("contact_")) {
+        let (big_q, big_y) = (q["Q"], q["Y"]);
+        let y_q = if big_q > 0.0 { big_y / big_q } else { 0.0 };
+        let dq = (p0 - big_q) / p0;
+        let (got_yq, got_dq) = (s.out(element, "Y_Q"), s.out(element, "dQ_Q0"));
+        assert!(
+            (got_yq - y_q).abs() <= 1e-9 * y_q.abs() + 1e-15,
+            "{element}.Y_Q = {got_yq}, {y_q}"
+        );
+        assert!(
+            (got_dq - dq).abs() <= 1e-9 * dq.abs() + 1e-15,
+            "{element}.dQ_Q0 = {got_dq}, {dq}"
+        );
+        assessed += 1;
+    }
+    assert_eq!(assessed, 8);
+    // The lifted w4 wheels read Y_Q = 0, dQ_Q0 = 1.
+    assert_eq!(s.out("contact_w4L", "dQ_Q0"), 1.0);
+    assert_eq!(s.out("contact_w4L", "Y_Q"), 0.0);
     // Every contact, flange, gyro and pad output against the reference.
     let compared = check_reference(&s, "S1");
     assert!(compared >= 8 * 10 + 8 + 8 + 16 * 6, "compared {compared}");

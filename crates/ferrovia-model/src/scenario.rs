@@ -68,6 +68,29 @@ pub struct StatisticsSpec {
     /// Amplitude spectra and their lines.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spectra: Option<SpectraSpec>,
+    /// Channels formed after the run as weighted sums of recorded channels,
+    /// optionally as a sliding mean (the track-shift force of a wheelset,
+    /// the primary spring plus damper); their statistics join `channels`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sums: Vec<SumSpec>,
+}
+
+/// A summed channel: sum of gains\[k\] * channels\[k\] at every sample, then,
+/// with `sliding_mean`, the trailing mean over that many seconds (EN 14363's
+/// track-shift force: 2 m of track, `2/V`).
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SumSpec {
+    /// Name of the summed channel in the summary (`track_shift_w1`).
+    pub name: String,
+    /// Recorded channels by exact name, at least one.
+    pub channels: Vec<String>,
+    /// One gain per channel (expressions of parameters, `d_p`); default 1 each.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gains: Vec<Value>,
+    /// Length of the trailing sliding mean, s (an expression, `2/V`), > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sliding_mean: Option<Value>,
 }
 
 /// Which channels get a spectrum and which lines are read off it.
@@ -90,7 +113,7 @@ fn default_tolerance() -> Value {
 }
 
 /// A `statistics:` block with every value evaluated.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Statistics {
     /// (t0, t1), s.
     pub window: (f64, f64),
@@ -102,6 +125,19 @@ pub struct Statistics {
     pub lines: Vec<f64>,
     /// Half width of a line's band, Hz.
     pub tolerance: f64,
+    /// Summed channels, evaluated.
+    pub sums: Vec<Sum>,
+}
+
+/// A [`SumSpec`] with its gains and sliding-mean length evaluated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sum {
+    pub name: String,
+    pub channels: Vec<String>,
+    /// One per channel.
+    pub gains: Vec<f64>,
+    /// Trailing-mean length, s.
+    pub sliding_mean: Option<f64>,
 }
 
 /// The state at t = 0.

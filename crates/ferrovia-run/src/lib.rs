@@ -72,6 +72,7 @@ fn window_statistics(
         spectra: st.spectra.clone(),
         lines: st.lines.clone(),
         tolerance: st.tolerance,
+        sums: st.sums.clone(),
     };
     let times: Vec<f64> = rec.rows.iter().map(|r| r[0]).collect();
     statistics::summarise(&request, &rec.channels.names, &times, |k| {

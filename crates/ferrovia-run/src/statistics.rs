@@ -9,7 +9,10 @@
 //!   removed, amplitude 2|X_k|/sum(w_n), so a sine of amplitude A at a bin
 //!   frequency reads A;
 //! - [`spectral_line`]: the largest amplitude within a tolerance of a
-//!   frequency (a "line" at k f_w).
+//!   frequency (a "line" at k f_w);
+//! - [`sliding_mean`]: the trailing mean over a time span, for EN 14363's
+//!   track-shift force (sum of Y of a wheelset, averaged over 2 m of track,
+//!   2/V s) formed by a `sums:` entry from recorded channels.
 //!
 //! None of this is on the integration's hot path: it runs once after a run.
 
@@ -119,6 +122,34 @@ pub fn amplitude_spectrum(x: &[f64], dt: f64) -> Spectrum {
     }
 }
 
+/// The trailing sliding mean of `x` (sample interval `dt`) over `span`
+/// seconds: y_i = mean of x_{i-n+1} ..= x_i with n = max(1, round(span/dt))
+/// samples, so that n dt = span (the discrete form of (1/T) times the
+/// integral over [t - T, t]). At the start of the series, where fewer than n
+/// samples exist, the mean is over those there are (a statistics window that
+/// starts at least `span` after the first sample never sees them).
+pub fn sliding_mean(x: &[f64], dt: f64, span: f64) -> Vec<f64> {
+    let n = if dt > 0.0 && span.is_finite() {
+        ((span / dt).round() as usize).max(1)
+    } else {
+        1
+    };
+    let mut out = Vec::with_capacity(x.len());
+    // A running sum, re-summed every n samples against drift.
+    let mut sum = 0.0;
+    for i in 0..x.len() {
+        sum += x[i];
+        if i >= n {
+            sum -= x[i - n];
+        }
+        if i % n == n - 1 {
+            sum = x[i + 1 - n..=i].iter().sum();
+        }
+        out.push(sum / (i + 1).min(n) as f64);
+    }
+    out
+}
+
 /// A spectral line: the largest amplitude found near a requested frequency.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Line {
@@ -161,6 +192,9 @@ pub struct StatisticsRequest {
     pub lines: Vec<f64>,
     /// Half width of the band a line is looked for in, Hz.
     pub tolerance: f64,
+    /// Summed channels (weighted sums of recorded channels, optionally a
+    /// [`sliding_mean`]); their statistics are appended to the channels'.
+    pub sums: Vec<ferrovia_model::scenario::Sum>,
 }
 
 /// Statistics and spectral lines of one channel.
@@ -189,8 +223,9 @@ pub struct StatisticsReport {
     pub samples: usize,
     pub channels: Vec<ChannelStatistics>,
     pub spectra: Vec<ChannelLines>,
-    /// Patterns that matched no channel (reported, not an error: a channel
-    /// may be absent with `--set brakes=0`).
+    /// Patterns (and summands of `sums`) that matched no channel (reported,
+    /// not an error: a channel may be absent with `--set brakes=0`); a sum
+    /// with a missing summand is left out.
     pub unmatched: Vec<String>,
 }
 
@@ -229,13 +264,47 @@ pub fn summarise(
     };
     let stat_cols = select(&request.channels);
     let spec_cols = select(&request.spectra);
-    let channels = stat_cols
+    let mut channels: Vec<ChannelStatistics> = stat_cols
         .iter()
         .map(|&k| ChannelStatistics {
             channel: names[k].clone(),
             stats: WindowStats::of(&column(k)[range.clone()]),
         })
         .collect();
+    // The sums over the whole record (a sliding mean sees the samples before
+    // the window), then cut to the window.
+    let whole_dt = if times.len() >= 2 {
+        times[1] - times[0]
+    } else {
+        0.0
+    };
+    for sum in &request.sums {
+        let mut series = vec![0.0; times.len()];
+        let mut complete = true;
+        for (c, &g) in sum.channels.iter().zip(&sum.gains) {
+            match names.iter().position(|n| n == c) {
+                Some(k) => {
+                    for (s, v) in series.iter_mut().zip(column(k)) {
+                        *s += g * v;
+                    }
+                }
+                None => {
+                    unmatched.push(c.clone());
+                    complete = false;
+                }
+            }
+        }
+        if !complete {
+            continue;
+        }
+        if let Some(span) = sum.sliding_mean {
+            series = sliding_mean(&series, whole_dt, span);
+        }
+        channels.push(ChannelStatistics {
+            channel: sum.name.clone(),
+            stats: WindowStats::of(&series[range.clone()]),
+        });
+    }
     let spectra = spec_cols
         .iter()
         .map(|&k| {
@@ -369,6 +438,86 @@ mod tests {
     }
 
     #[test]
+    fn sliding_mean_of_a_sine_is_the_attenuated_delayed_sine() {
+        // Continuous: (1/T) int_{t-T}^{t} A sin(w s) ds
+        //   = A sinc(w T/2) sin(w (t - T/2)), sinc(u) = sin(u)/u.
+        // Discrete over n samples: A sin(n w dt/2)/(n sin(w dt/2)) *
+        // sin(w (t - (n-1) dt/2)), exact to rounding; at 300 km/h and 2 m
+        // (T = 0.024 s, n = 48 at dt = 0.5 ms) a 10 Hz wave is attenuated
+        // to sinc(0.24 pi) = 0.90794.
+        let (v, dt, a, f) = (300.0 / 3.6, 5e-4, 3.0, 10.0);
+        let span = 2.0 / v;
+        let w = 2.0 * PI * f;
+        let x = sine(a, f, 0.0, dt, 4000);
+        let y = sliding_mean(&x, dt, span);
+        let n = (span / dt).round();
+        assert_eq!(n, 48.0);
+        let gain = (n * w * dt / 2.0).sin() / (n * (w * dt / 2.0).sin());
+        for i in 47..4000 {
+            let t = i as f64 * dt;
+            let exact = a * gain * (w * (t - (n - 1.0) * dt / 2.0)).sin();
+            assert!((y[i] - exact).abs() < 1e-12, "{i}: {} {exact}", y[i]);
+        }
+        // The continuous attenuation, to O((w dt)^2).
+        let u = w * span / 2.0;
+        assert!((gain - u.sin() / u).abs() < 1e-4, "{gain}");
+        assert!((gain - 0.90794).abs() < 1e-4, "{gain}");
+        // A wave of exactly the span's length averages to zero.
+        let z = sliding_mean(&sine(1.0, v / 2.0, 0.0, dt, 2000), dt, span);
+        assert!(z[100..].iter().all(|v| v.abs() < 1e-12));
+        // Before n samples: the mean of those there are.
+        assert_eq!(
+            sliding_mean(&[2.0, 4.0, 9.0, 1.0], 1.0, 3.0),
+            [2.0, 3.0, 5.0, 14.0 / 3.0]
+        );
+        // A span below one sample is the series itself.
+        assert_eq!(sliding_mean(&[1.0, -2.0], 1.0, 0.2), [1.0, -2.0]);
+    }
+
+    #[test]
+    fn a_sum_adds_weighted_channels_and_a_missing_summand_is_reported() {
+        let dt = 1e-3;
+        let times: Vec<f64> = (0..=1000).map(|i| i as f64 * dt).collect();
+        let names: Vec<String> = ["t", "a", "b"].iter().map(|s| s.to_string()).collect();
+        let cols = [
+            times.clone(),
+            sine(2.0, 50.0, 1.0, dt, 1001),
+            sine(1.0, 50.0, 0.5, dt, 1001),
+        ];
+        let sum = |name: &str, channels: &[&str], gains: Vec<f64>, sliding: Option<f64>| {
+            ferrovia_model::scenario::Sum {
+                name: name.into(),
+                channels: channels.iter().map(|c| c.to_string()).collect(),
+                gains,
+                sliding_mean: sliding,
+            }
+        };
+        let req = StatisticsRequest {
+            window: (0.2, 1.0),
+            channels: Vec::new(),
+            spectra: Vec::new(),
+            lines: Vec::new(),
+            tolerance: 0.5,
+            sums: vec![
+                // a - 2 b = 1 + 2 sin - 1 - 2 sin = 0.
+                sum("zero", &["a", "b"], vec![1.0, -2.0], None),
+                // a + b = 1.5 + 3 sin(2 pi 50 t); its 20 ms mean is 1.5.
+                sum("mean", &["a", "b"], vec![1.0, 1.0], Some(0.02)),
+                sum("missing", &["a", "c"], vec![1.0, 1.0], None),
+            ],
+        };
+        let r = summarise(&req, &names, &times, |k| cols[k].clone());
+        assert_eq!(r.unmatched, vec!["c".to_string()]);
+        assert_eq!(r.channels.len(), 2);
+        assert_eq!(r.channels[0].channel, "zero");
+        assert!(r.channels[0].stats.max_abs < 1e-12);
+        assert_eq!(r.channels[1].channel, "mean");
+        assert!((r.channels[1].stats.max_abs - 1.5).abs() < 1e-12);
+        assert!((r.channels[1].stats.min - 1.5).abs() < 1e-12);
+        assert_eq!(r.channels[1].stats.count, 801);
+    }
+
+    #[test]
     fn summarise_reads_the_window_and_the_patterns() {
         // 0..5 s every 0.5 ms; a.f is 1 outside the window [1, 5] and a sine
         // of amplitude 2 at 30 Hz plus 3 inside; b.f a constant -4.
@@ -392,6 +541,7 @@ mod tests {
             spectra: vec!["a.f".into()],
             lines: vec![30.0, 60.0],
             tolerance: 0.5,
+            sums: Vec::new(),
         };
         let r = summarise(&req, &names, &times, |k| cols[k].clone());
         assert_eq!(r.samples, 8001);

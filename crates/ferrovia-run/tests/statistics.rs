@@ -35,6 +35,9 @@ scenarios:
       window: [0.5, 2.5]
       channels: [z, "z''", "spring.*", "nothing*"]
       spectra: { channels: [z], lines: [f, 2*f], tolerance: 0.5 }
+      sums:
+        - { name: zero, channels: ["z''", z], gains: [1, k] }
+        - { name: z_mean, channels: [z], sliding_mean: 1/f }
 "#;
 
 #[test]
@@ -95,6 +98,25 @@ fn the_summary_carries_window_statistics_and_lines() {
         zdd.stats.max_abs
     );
     assert!((zdd.stats.rms - k * z.stats.rms).abs() < 1e-9 * k * a);
+    // The sums: z'' + k z = 0 at every sample (the oscillator's law), and
+    // the sliding mean of z over one period is 0 (to the RK4 error and the
+    // one-sample rounding of n = 1/(f dt) = 200).
+    let sum = |name: &str| {
+        st.channels
+            .iter()
+            .find(|c| c.channel == name)
+            .unwrap_or_else(|| panic!("no {name}"))
+    };
+    assert!(
+        sum("zero").stats.max_abs < 1e-9 * k * a,
+        "{:?}",
+        sum("zero")
+    );
+    assert!(
+        sum("z_mean").stats.max_abs < 1e-6 * a,
+        "{:?}",
+        sum("z_mean")
+    );
     let lines = &st.spectra[0].lines;
     assert_eq!(st.spectra[0].channel, "z");
     assert!(
@@ -136,4 +158,46 @@ fn an_empty_window_and_a_negative_line_are_located_errors() {
         .expect("window line")
         + 1;
     assert!(text.contains(&format!("oscillator.yaml:{line}:")), "{text}");
+}
+
+#[test]
+fn bad_sums_are_located_errors() {
+    let bad = MODEL
+        .replace("gains: [1, k]", "gains: [1]")
+        .replace("sliding_mean: 1/f", "sliding_mean: -1/f");
+    let loaded = ferrovia_model::load_str("oscillator.yaml", &bad)
+        .map_err(|r| r.render())
+        .expect("model loads");
+    let Err(report) = ferrovia_model::compile_scenario(&loaded, &[], Some("free")) else {
+        panic!("the scenario is refused");
+    };
+    let text = report.render();
+    assert!(
+        text.contains("scenarios.free.statistics.sums[0].gains"),
+        "{text}"
+    );
+    assert!(text.contains("1 gains for 2 channels"), "{text}");
+    assert!(text.contains("one gain per channel"), "{text}");
+    assert!(
+        text.contains("scenarios.free.statistics.sums[1].sliding_mean"),
+        "{text}"
+    );
+    let line = MODEL
+        .lines()
+        .position(|l| l.contains("name: zero"))
+        .expect("sum line")
+        + 1;
+    assert!(text.contains(&format!("oscillator.yaml:{line}:")), "{text}");
+    // An unknown key in a sum is refused by name.
+    let unknown = MODEL.replace("sliding_mean: 1/f", "sliding_man: 1/f");
+    let Err(report) = ferrovia_model::load_str("oscillator.yaml", &unknown)
+        .and_then(|l| ferrovia_model::compile_scenario(&l, &[], Some("free")).map(|_| ()))
+    else {
+        panic!("the unknown key is refused");
+    };
+    assert!(
+        report.render().contains("sliding_man"),
+        "{}",
+        report.render()
+    );
 }

@@ -45,6 +45,7 @@ fn run_statistics(
         spectra: Vec::new(),
         lines: Vec::new(),
         tolerance: 0.5,
+        sums: Vec::new(),
     });
     let dir = std::env::temp_dir().join(format!(
         "ferrovia-trailer-{scenario}-{t_end}-{}",

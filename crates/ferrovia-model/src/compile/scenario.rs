@@ -202,12 +202,68 @@ pub fn compile_scenario(
             ),
             None => (Vec::new(), Vec::new(), 0.5),
         };
+        let sums = st
+            .sums
+            .iter()
+            .enumerate()
+            .map(|(j, sum)| {
+                let path = format!("{sp}.sums[{j}]");
+                if sum.name.trim().is_empty() {
+                    cx.push(
+                        Diagnostic::error(format!("{path}.name"), "the summed channel has no name")
+                            .expected("a channel name")
+                            .hint("e.g. name: track_shift_w1"),
+                    );
+                }
+                if sum.channels.is_empty() {
+                    cx.push(
+                        Diagnostic::error(format!("{path}.channels"), "nothing to sum")
+                            .expected("at least one recorded channel")
+                            .hint("e.g. channels: [contact_w1L.Y, contact_w1R.Y]"),
+                    );
+                }
+                let gains = if sum.gains.is_empty() {
+                    vec![1.0; sum.channels.len()]
+                } else {
+                    if sum.gains.len() != sum.channels.len() {
+                        cx.push(
+                            Diagnostic::error(
+                                format!("{path}.gains"),
+                                format!(
+                                    "{} gains for {} channels",
+                                    sum.gains.len(),
+                                    sum.channels.len()
+                                ),
+                            )
+                            .expected("one gain per channel")
+                            .hint("leave gains out for a plain sum"),
+                        );
+                    }
+                    sum.gains
+                        .iter()
+                        .enumerate()
+                        .map(|(k, v)| cx.num(v, &format!("{path}.gains[{k}]"), params))
+                        .collect()
+                };
+                let sliding_mean = sum
+                    .sliding_mean
+                    .as_ref()
+                    .map(|v| cx.positive(v, &format!("{path}.sliding_mean"), params));
+                crate::scenario::Sum {
+                    name: sum.name.clone(),
+                    channels: sum.channels.clone(),
+                    gains,
+                    sliding_mean,
+                }
+            })
+            .collect();
         crate::scenario::Statistics {
             window: (t0, t1),
             channels: st.channels.clone(),
             spectra,
             lines,
             tolerance,
+            sums,
         }
     });
     report.diagnostics.extend(cx.diags);
