@@ -453,10 +453,10 @@ mod tests {
         let n = (span / dt).round();
         assert_eq!(n, 48.0);
         let gain = (n * w * dt / 2.0).sin() / (n * (w * dt / 2.0).sin());
-        for i in 47..4000 {
+        for (i, &yi) in y.iter().enumerate().skip(47) {
             let t = i as f64 * dt;
             let exact = a * gain * (w * (t - (n - 1.0) * dt / 2.0)).sin();
-            assert!((y[i] - exact).abs() < 1e-12, "{i}: {} {exact}", y[i]);
+            assert!((yi - exact).abs() < 1e-12, "{i}: {yi} {exact}");
         }
         // The continuous attenuation, to O((w dt)^2).
         let u = w * span / 2.0;
