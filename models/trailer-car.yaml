@@ -401,7 +401,7 @@ elements:
     kind: bilinear_damper
     first: { body: cb, at: ["X_b1", "d_s", "-H2"] }
     second: { body: b1, at: [0, "d_s", "H3"] }
-    axis: y
+    axis: "y"
     c1: c_sy1
     c2: c_sy2
     v0: v_sy0
@@ -420,7 +420,7 @@ elements:
     kind: bilinear_damper
     first: { body: cb, at: ["X_b1", "-d_s", "-H2"] }
     second: { body: b1, at: [0, "-d_s", "H3"] }
-    axis: y
+    axis: "y"
     c1: c_sy1
     c2: c_sy2
     v0: v_sy0
@@ -460,7 +460,7 @@ elements:
     kind: bilinear_damper
     first: { body: cb, at: ["X_b2", "d_s", "-H2"] }
     second: { body: b2, at: [0, "d_s", "H3"] }
-    axis: y
+    axis: "y"
     c1: c_sy1
     c2: c_sy2
     v0: v_sy0
@@ -479,7 +479,7 @@ elements:
     kind: bilinear_damper
     first: { body: cb, at: ["X_b2", "-d_s", "-H2"] }
     second: { body: b2, at: [0, "-d_s", "H3"] }
-    axis: y
+    axis: "y"
     c1: c_sy1
     c2: c_sy2
     v0: v_sy0
@@ -825,7 +825,7 @@ elements:
     enabled: brakes
     first: pad_w1La
     second: cal_w1L
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: g0
@@ -836,7 +836,7 @@ elements:
     enabled: brakes
     first: pad_w1Lb
     second: cal_w1L
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: -g0
@@ -885,7 +885,7 @@ elements:
     enabled: brakes
     first: pad_w1Ra
     second: cal_w1R
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: g0
@@ -896,7 +896,7 @@ elements:
     enabled: brakes
     first: pad_w1Rb
     second: cal_w1R
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: -g0
@@ -945,7 +945,7 @@ elements:
     enabled: brakes
     first: pad_w2La
     second: cal_w2L
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: g0
@@ -956,7 +956,7 @@ elements:
     enabled: brakes
     first: pad_w2Lb
     second: cal_w2L
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: -g0
@@ -1005,7 +1005,7 @@ elements:
     enabled: brakes
     first: pad_w2Ra
     second: cal_w2R
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: g0
@@ -1016,7 +1016,7 @@ elements:
     enabled: brakes
     first: pad_w2Rb
     second: cal_w2R
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: -g0
@@ -1065,7 +1065,7 @@ elements:
     enabled: brakes
     first: pad_w3La
     second: cal_w3L
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: g0
@@ -1076,7 +1076,7 @@ elements:
     enabled: brakes
     first: pad_w3Lb
     second: cal_w3L
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: -g0
@@ -1125,7 +1125,7 @@ elements:
     enabled: brakes
     first: pad_w3Ra
     second: cal_w3R
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: g0
@@ -1136,7 +1136,7 @@ elements:
     enabled: brakes
     first: pad_w3Rb
     second: cal_w3R
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: -g0
@@ -1185,7 +1185,7 @@ elements:
     enabled: brakes
     first: pad_w4La
     second: cal_w4L
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: g0
@@ -1196,7 +1196,7 @@ elements:
     enabled: brakes
     first: pad_w4Lb
     second: cal_w4L
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: -g0
@@ -1245,7 +1245,7 @@ elements:
     enabled: brakes
     first: pad_w4Ra
     second: cal_w4R
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: g0
@@ -1256,7 +1256,7 @@ elements:
     enabled: brakes
     first: pad_w4Rb
     second: cal_w4R
-    axis: y
+    axis: "y"
     stiffness: k_ret
     damping: c_ret
     free_length: -g0

@@ -277,8 +277,9 @@ for k in (1, 2):
            ("stiffness", "[k_sx, k_sy, k_sz]"), ("preload", "[0, 0, F0_s]")])
         el(f"sec_vdamper_b{k}{sd}", "spring_damper", [("first", a), ("second", b),
            ("damping", "[0, 0, c_sz]")])
+        # "y" quoted: YAML 1.1 readers (and the schema check's) take a bare y for true.
         el(f"sec_ldamper_b{k}{sd}", "bilinear_damper", [("first", a), ("second", b),
-           ("axis", "y"), ("c1", "c_sy1"), ("c2", "c_sy2"), ("v0", "v_sy0")])
+           ("axis", '"y"'), ("c1", "c_sy1"), ("c2", "c_sy2"), ("v0", "v_sy0")])
     for sd, pre, ss in SIDES:
         a = pt("cb", [f"X_b{k}", sg(ss, "d_yd"), "-H2"])
         b = pt(f"b{k}", [0, sg(ss, "d_yd"), "H3"])
@@ -326,7 +327,7 @@ for i in range(1, 5):
         for p, sp in PADS:
             pad = f"pad_w{i}{d}{p}"
             el(f"clamp_w{i}{d}{p}", "clamp", [
-                ("first", pad), ("second", cal), ("axis", "y"),
+                ("first", pad), ("second", cal), ("axis", '"y"'),
                 ("stiffness", "k_ret"), ("damping", "c_ret"),
                 ("free_length", sg(sp, "g0")), ("gain", sg(-sp, "i_lev")),
                 ("force", q("F_B*min(1, t/t_ramp)"))], enabled=True)
