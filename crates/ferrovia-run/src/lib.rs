@@ -246,18 +246,22 @@ pub fn run(model: &Model, sc: &Scenario, opts: &RunOptions) -> Result<RunSummary
             vec![c.clone(), format!("{c}'")]
         })
         .unwrap_or_default();
-    // A statistics block's channels are recorded even when `record` does
-    // not list them.
+    // A statistics block's channels (and the summands of its sums) are
+    // recorded even when `record` does not list them.
+    let statistics_channels = || {
+        sc.statistics.iter().flat_map(|st| {
+            st.channels
+                .iter()
+                .chain(&st.spectra)
+                .chain(st.sums.iter().flat_map(|s| &s.channels))
+        })
+    };
     let mut patterns = sc.record.clone();
-    if let (false, Some(st)) = (patterns.is_empty(), &sc.statistics) {
-        patterns.extend(st.channels.iter().chain(&st.spectra).cloned());
+    if !patterns.is_empty() {
+        patterns.extend(statistics_channels().cloned());
     }
     let accelerations = patterns.iter().any(|p| p.ends_with("''"))
-        || sc
-            .statistics
-            .iter()
-            .flat_map(|st| st.channels.iter().chain(&st.spectra))
-            .any(|p| p.ends_with("''"));
+        || statistics_channels().any(|p| p.ends_with("''"));
     let channels = Channels::selected_with(&system, &patterns, &always, accelerations);
     let values = rows.saturating_mul(channels.names.len());
     if values > MAX_RECORDED_VALUES {

@@ -38,6 +38,7 @@ scenarios:
       sums:
         - { name: zero, channels: ["z''", z], gains: [1, k] }
         - { name: z_mean, channels: [z], sliding_mean: 1/f }
+        - { name: velocity, channels: ["z'"] }
 "#;
 
 #[test]
@@ -116,6 +117,14 @@ fn the_summary_carries_window_statistics_and_lines() {
         sum("z_mean").stats.max_abs < 1e-6 * a,
         "{:?}",
         sum("z_mean")
+    );
+    // z' is recorded for its sum alone (neither `record` nor `channels`
+    // lists it): max |z'| = 2 pi f A.
+    let w = 2.0 * std::f64::consts::PI * 10.0;
+    assert!(
+        (sum("velocity").stats.max_abs - w * a).abs() < 1e-5 * w * a,
+        "{:?}",
+        sum("velocity")
     );
     let lines = &st.spectra[0].lines;
     assert_eq!(st.spectra[0].channel, "z");
