@@ -1346,6 +1346,7 @@ scenarios:
         channels: [pad_w1La.F_f, hanger_w1L.fz]
         lines: ["Omega0/(2*pi)", "2*Omega0/(2*pi)", "3*Omega0/(2*pi)", "6*Omega0/(2*pi)"]
         tolerance: 0.5
+      plots: [b1.ry, "contact_w*.Q", "contact_w*.Y", "hanger_w*.fz", "pad_w1*.F_f"]
   braked:
     description: >
       300 km/h on German low-interference irregularity (vertical, alignment,
@@ -1396,3 +1397,4 @@ scenarios:
         channels: [pad_w1La.F_f, hanger_w1L.fz]
         lines: ["Omega0/(2*pi)", "2*Omega0/(2*pi)", "3*Omega0/(2*pi)", "6*Omega0/(2*pi)"]
         tolerance: 0.5
+      plots: [b1.ry, "contact_w*.Q", "contact_w*.Y", "hanger_w*.fz", "pad_w1*.F_f"]

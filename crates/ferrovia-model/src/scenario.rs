@@ -68,6 +68,12 @@ pub struct StatisticsSpec {
     /// Amplitude spectra and their lines.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spectra: Option<SpectraSpec>,
+    /// Time-series plots (with `simulate`'s plots on): one panel per channel
+    /// name or pattern with `*`, its matches as curves. Default: the spectra
+    /// channels. Every spectrum channel also gets a spectrum plot with its
+    /// lines marked.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub plots: Vec<String>,
 }
 
 /// Which channels get a spectrum and which lines are read off it.
@@ -205,4 +211,9 @@ pub struct Scenario {
     pub record: Vec<String>,
     /// Window statistics and spectra to write to the summary.
     pub statistics: Option<Statistics>,
+    /// Channel patterns of the statistics block's time-series plot panels
+    /// (`statistics.plots`, default its spectra channels; empty without a
+    /// `statistics:` block). Kept beside [`Statistics`], not in it, so
+    /// that code building a [`Statistics`] by hand is unaffected.
+    pub plots: Vec<String>,
 }

@@ -9,6 +9,7 @@ pub mod lock;
 pub mod plot;
 mod problem;
 pub mod record;
+pub mod stat_plots;
 pub mod statistics;
 mod summary;
 
@@ -445,6 +446,14 @@ pub fn run(model: &Model, sc: &Scenario, opts: &RunOptions) -> Result<RunSummary
         match summary::family_plots(&opts.out_dir, &rec, &summary.families) {
             Ok(files) => summary.outputs.plots.extend(files),
             Err(e) => summary.notes.push(format!("family plots not written: {e}")),
+        }
+        if let Some(st) = &sc.statistics {
+            match stat_plots::plots(&opts.out_dir, &rec, st, &sc.plots) {
+                Ok(files) => summary.outputs.plots.extend(files),
+                Err(e) => summary
+                    .notes
+                    .push(format!("statistics plots not written: {e}")),
+            }
         }
         write_summary(&summary)?;
     }

@@ -122,3 +122,98 @@ pub fn panels(path: &Path, panels: &[Panel<'_>]) -> Result<(), RunError> {
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
 }
+
+/// Draws an amplitude spectrum on a logarithmic amplitude axis with vertical
+/// markers at `marks` (frequency, the line's amplitude if one was found),
+/// each labelled with its frequency; the abscissa runs to 1.25 times the
+/// highest marker (the whole spectrum without markers).
+pub fn spectrum(
+    path: &Path,
+    title: &str,
+    channel: &str,
+    sp: &crate::statistics::Spectrum,
+    marks: &[(f64, Option<f64>)],
+) -> Result<(), RunError> {
+    register();
+    let err = |e: String| RunError::Plot(format!("{}: {e}", path.display()));
+    let f_last = sp.frequency.last().copied().unwrap_or(1.0).max(1e-9);
+    let f1 = marks
+        .iter()
+        .map(|m| m.0 * 1.25)
+        .fold(f64::NAN, f64::max)
+        .min(f_last);
+    let f1 = if f1.is_finite() && f1 > 0.0 {
+        f1
+    } else {
+        f_last
+    };
+    let shown: Vec<(f64, f64)> = sp
+        .frequency
+        .iter()
+        .copied()
+        .zip(sp.amplitude.iter().copied())
+        .filter(|&(f, a)| f > 0.0 && f <= f1 && a.is_finite())
+        .collect();
+    let a_max = shown
+        .iter()
+        .map(|p| p.1)
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    // Six decades below the largest amplitude: enough for lines of a few
+    // newtons under a broadband content of kilonewtons.
+    let floor = a_max * 1e-6;
+    let root = BitMapBackend::new(path, (1100, 520)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0.0..f1, (floor..a_max * 3.0).log_scale())
+        .map_err(|e| err(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc("f [Hz]")
+        .y_desc(format!("amplitude of {channel}"))
+        .y_label_formatter(&|a| format!("{a:.0e}"))
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    chart
+        .draw_series(LineSeries::new(
+            shown.iter().map(|&(f, a)| (f, a.max(floor))),
+            COLOURS[0].stroke_width(1),
+        ))
+        .map_err(|e| err(e.to_string()))?;
+    let red = COLOURS[3];
+    for &(f, a) in marks {
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(f, floor), (f, a_max * 3.0)],
+                red.stroke_width(1),
+            )))
+            .map_err(|e| err(e.to_string()))?;
+        let label = match a {
+            Some(a) => format!("{f:.2} Hz: {a:.3e}"),
+            None => format!("{f:.2} Hz"),
+        };
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label,
+                (f, a_max * 1.5),
+                ("sans-serif", 13).into_font().color(&red),
+            )))
+            .map_err(|e| err(e.to_string()))?;
+        if let Some(a) = a {
+            chart
+                .draw_series(std::iter::once(Circle::new(
+                    (f, a.max(floor)),
+                    4,
+                    red.filled(),
+                )))
+                .map_err(|e| err(e.to_string()))?;
+        }
+    }
+    root.present().map_err(|e| err(e.to_string()))?;
+    Ok(())
+}

@@ -202,14 +202,38 @@ pub fn compile_scenario(
             ),
             None => (Vec::new(), Vec::new(), 0.5),
         };
-        crate::scenario::Statistics {
-            window: (t0, t1),
-            channels: st.channels.clone(),
-            spectra,
-            lines,
-            tolerance,
+        for (k, pattern) in st.plots.iter().enumerate() {
+            if pattern.trim().is_empty() {
+                cx.push(
+                    Diagnostic::error(
+                        format!("{sp}.plots[{k}]"),
+                        "an empty channel pattern".to_string(),
+                    )
+                    .expected("a channel name or a pattern with `*`")
+                    .hint("e.g. `contact_w1*.Q`: one plot panel with every match"),
+                );
+            }
         }
+        let plots = if st.plots.is_empty() {
+            spectra.clone()
+        } else {
+            st.plots.clone()
+        };
+        (
+            crate::scenario::Statistics {
+                window: (t0, t1),
+                channels: st.channels.clone(),
+                spectra,
+                lines,
+                tolerance,
+            },
+            plots,
+        )
     });
+    let (statistics, plots) = match statistics {
+        Some((s, p)) => (Some(s), p),
+        None => (None, Vec::new()),
+    };
     report.diagnostics.extend(cx.diags);
     if report.has_errors() {
         return Err(report);
@@ -229,6 +253,7 @@ pub fn compile_scenario(
         output_every,
         record: spec.record.clone(),
         statistics,
+        plots,
     };
     Ok((model, scenario, report))
 }
