@@ -395,6 +395,7 @@ for name, fb, default in [("unbraked", "0", True), ("braked", "F_B", False)]:
     w("        channels: [pad_w1La.F_f, hanger_w1L.fz]")
     w("        lines: [\"Omega0/(2*pi)\", \"2*Omega0/(2*pi)\", \"3*Omega0/(2*pi)\", \"6*Omega0/(2*pi)\"]")
     w("        tolerance: 0.5")
+    w("      plots: [b1.ry, \"contact_w*.Q\", \"contact_w*.Y\", \"hanger_w*.fz\", \"pad_w1*.F_f\"]")
 
 with open(OUT, "w") as f:
     f.write("\n".join(lines) + "\n")

@@ -73,6 +73,12 @@ pub struct StatisticsSpec {
     /// the primary spring plus damper); their statistics join `channels`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub sums: Vec<SumSpec>,
+    /// Time-series plots (with `simulate`'s plots on): one panel per channel
+    /// name or pattern with `*`, its matches as curves. Default: the spectra
+    /// channels. Every spectrum channel also gets a spectrum plot with its
+    /// lines marked.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub plots: Vec<String>,
 }
 
 /// A summed channel: sum of gains\[k\] * channels\[k\] at every sample, then,
@@ -241,4 +247,9 @@ pub struct Scenario {
     pub record: Vec<String>,
     /// Window statistics and spectra to write to the summary.
     pub statistics: Option<Statistics>,
+    /// Channel patterns of the statistics block's time-series plot panels
+    /// (`statistics.plots`, default its spectra channels; empty without a
+    /// `statistics:` block). Kept beside [`Statistics`], not in it, so
+    /// that code building a [`Statistics`] by hand is unaffected.
+    pub plots: Vec<String>,
 }
