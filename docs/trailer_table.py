@@ -18,7 +18,8 @@ import sys
 
 # Spec: m_cal = 40 kg, g = 9.81 m/s^2; H_z = m_cal*g - hanger.fz.
 M_CAL_G = 40 * 9.81
-NA = "not computable yet (needs the summed channel)"
+# Summed channels of the scenarios' statistics (`sums:`).
+ZW = "w1.z''+d_p*w1.rx''"
 
 
 def load(path):
@@ -67,7 +68,9 @@ def table(u, b):
     row("b1.ry mean [mrad] (sign: < 0 nose-up)", "nose-up 1-20", "—",
         pair(g(u, "b1.ry", "mean", 1e3), g(b, "b1.ry", "mean", 1e3), 2))
     row("w1.z'' + d_p*w1.rx'' max; rms [m/s^2]", "36.0 -> 37.6; 9.72 -> 10.0",
-        "44.9 -> 45.9; 14.50 -> 14.48", NA)
+        "44.9 -> 45.9; 14.50 -> 14.48",
+        pair(g(u, ZW, "max_abs"), g(b, ZW, "max_abs"), 1) + "; "
+        + pair(g(u, ZW, "rms"), g(b, ZW, "rms"), 2))
     row("w1.ry'' rms [rad/s^2]", "much larger braked", "3.65 -> 4.94",
         pair(g(u, "w1.ry''", "rms"), g(b, "w1.ry''", "rms"), 2))
     hz = lambda s, c: g(s, c, "mean", -1e-3, M_CAL_G * 1e-3)
@@ -79,7 +82,9 @@ def table(u, b):
         fmt(g(b, "pad_w1La.F_f", "rms", 1e-3), 2) + "; "
         + fmt(g(b, "pad_w2La.F_f", "rms", 1e-3), 2))
     row("primary z rms (spring + damper) w1L; w2L [kN]",
-        "54.2 -> 42.5; 66.3", "60.07 -> 53.29; 60.05 -> 67.80", NA)
+        "54.2 -> 42.5; 66.3", "60.07 -> 53.29; 60.05 -> 67.80",
+        pair(g(u, "prim_z_w1L", "rms", 1e-3), g(b, "prim_z_w1L", "rms", 1e-3), 2) + "; "
+        + pair(g(u, "prim_z_w2L", "rms", 1e-3), g(b, "prim_z_w2L", "rms", 1e-3), 2))
     for w in ["w1L", "w2L"]:
         c = f"contact_{w}.Q"
         seed = {"w1L": "104.4 -> 108.7; 64.9 -> 69.9",
