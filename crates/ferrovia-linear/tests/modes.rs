@@ -7,6 +7,8 @@
 //! a free coordinate (a rigid mode), and an inverted pendulum held by a
 //! spring (divergence at m g = k L).
 
+mod support;
+
 use std::f64::consts::PI;
 
 use ferrovia_eom::System;
@@ -35,29 +37,7 @@ fn rel(a: f64, b: f64) -> f64 {
 #[test]
 fn a_fixed_fixed_chain_has_its_exact_frequencies() {
     let (m, k, n) = (5.0f64, 2.0e4f64, 4usize);
-    let mut text = format!(
-        "version: 1\nname: chain\ncoordinates: [{}]\nbodies:\n",
-        (1..=n)
-            .map(|i| format!("z{i}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    for i in 1..=n {
-        text += &format!("  - {{ name: m{i}, mass: {m}, joint: {{ kind: map, z: z{i} }} }}\n");
-    }
-    text += "elements:\n";
-    text += &format!(
-        "  - {{ name: s0, kind: spring_damper, first: m1, second: ground, stiffness: [0, 0, {k}] }}\n"
-    );
-    for i in 1..n {
-        text += &format!(
-            "  - {{ name: s{i}, kind: spring_damper, first: m{}, second: m{i}, stiffness: [0, 0, {k}] }}\n",
-            i + 1
-        );
-    }
-    text += &format!(
-        "  - {{ name: s{n}, kind: spring_damper, first: m{n}, second: ground, stiffness: [0, 0, {k}] }}\n"
-    );
+    let text = support::chain_model(m, k, n);
     let sys = system(&text, &[]);
     let ms = modes(&sys, &linearize(&sys)).expect("modes");
     assert_eq!(ms.len(), n);

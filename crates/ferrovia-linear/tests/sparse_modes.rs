@@ -5,6 +5,8 @@
 //! masses and springs, whose frequencies are known exactly, below a
 //! frequency limit.
 
+mod support;
+
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -110,29 +112,7 @@ fn sparse_modes_of_a_short_train_match_the_dense_ones() {
 #[test]
 fn below_a_frequency_the_chain_has_its_exact_modes() {
     let (m, k, n) = (5.0f64, 2.0e4f64, 40usize);
-    let mut text = format!(
-        "version: 1\nname: chain\ncoordinates: [{}]\nbodies:\n",
-        (1..=n)
-            .map(|i| format!("z{i}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    for i in 1..=n {
-        text += &format!("  - {{ name: m{i}, mass: {m}, joint: {{ kind: map, z: z{i} }} }}\n");
-    }
-    text += "elements:\n";
-    text += &format!(
-        "  - {{ name: s0, kind: spring_damper, first: m1, second: ground, stiffness: [0, 0, {k}] }}\n"
-    );
-    for i in 1..n {
-        text += &format!(
-            "  - {{ name: s{i}, kind: spring_damper, first: m{}, second: m{i}, stiffness: [0, 0, {k}] }}\n",
-            i + 1
-        );
-    }
-    text += &format!(
-        "  - {{ name: s{n}, kind: spring_damper, first: m{n}, second: ground, stiffness: [0, 0, {k}] }}\n"
-    );
+    let text = support::chain_model(m, k, n);
     let loaded =
         ferrovia_model::load_str("chain.yaml", &text).unwrap_or_else(|r| panic!("{}", r.render()));
     let (model, _) =
