@@ -4,27 +4,14 @@
 //! amplitude A at f and none at 2f, and z'' = -k z; the summary carries
 //! them.
 
+#[macro_use]
+mod support;
+
 use ferrovia_run::{Backend, RunOptions, run};
 
-const MODEL: &str = r#"
-version: 1
-name: oscillator
-parameters:
-  f: 10
-  A: 0.002
-  k: (2*pi*f)^2
-gravity: [0, 0, 0]
-bodies:
-  - name: m
-    mass: 1
-    joint: { kind: prismatic, axis: [0, 0, 1], coordinate: z }
-elements:
-  - name: spring
-    kind: spring_damper
-    first: m
-    second: ground
-    stiffness: [0, 0, k]
-scenarios:
+const MODEL: &str = concat!(
+    oscillator!(),
+    r#"scenarios:
   free:
     initial: { equilibrium: false, q: { z: A } }
     integrator: { kind: rk4, dt: 2.5e-4 }
@@ -39,7 +26,8 @@ scenarios:
         - { name: zero, channels: ["z''", z], gains: [1, k] }
         - { name: z_mean, channels: [z], sliding_mean: 1/f }
         - { name: velocity, channels: ["z'"] }
-"#;
+"#
+);
 
 #[test]
 fn the_summary_carries_window_statistics_and_lines() {

@@ -5,29 +5,16 @@
 //! markers are the block's lines, which for the trailer car are the spec's
 //! k f_w = k V/(2 pi R0).
 
+#[macro_use]
+mod support;
+
 use std::path::Path;
 
 use ferrovia_run::{Backend, RunOptions, run};
 
-const MODEL: &str = r#"
-version: 1
-name: oscillator
-parameters:
-  f: 10
-  A: 0.002
-  k: (2*pi*f)^2
-gravity: [0, 0, 0]
-bodies:
-  - name: m
-    mass: 1
-    joint: { kind: prismatic, axis: [0, 0, 1], coordinate: z }
-elements:
-  - name: spring
-    kind: spring_damper
-    first: m
-    second: ground
-    stiffness: [0, 0, k]
-scenarios:
+const MODEL: &str = concat!(
+    oscillator!(),
+    r#"scenarios:
   free:
     initial: { equilibrium: false, q: { z: A } }
     integrator: { kind: rk4, dt: 2.5e-4 }
@@ -38,7 +25,8 @@ scenarios:
       channels: [z]
       spectra: { channels: [z], lines: [f, 2*f], tolerance: 0.5 }
       plots: [z, "spring.*", "nothing*"]
-"#;
+"#
+);
 
 /// (width, height, RGB pixels) of a PNG.
 fn decode(path: &Path) -> (u32, u32, Vec<[u8; 3]>) {
