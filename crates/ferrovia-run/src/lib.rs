@@ -229,6 +229,26 @@ pub fn initial_state(system: &System, sc: &Scenario) -> Result<(Vec<f64>, Vec<f6
 /// refused. The summary is written before the plots and again after them,
 /// each time atomically ([`write_atomically`]).
 pub fn run(model: &Model, sc: &Scenario, opts: &RunOptions) -> Result<RunSummary, RunError> {
+    run_recorded(model, sc, opts).map(|(summary, _)| summary)
+}
+
+/// The time series of a run as recorded, at full precision (the CSV keeps
+/// 11 significant digits): for callers that post-process in memory (the
+/// Python package) instead of reading `timeseries.csv` back.
+#[derive(Debug, Clone, Default)]
+pub struct Timeseries {
+    /// The channels, the CSV's header.
+    pub names: Vec<String>,
+    /// One row per output time, a value per channel.
+    pub rows: Vec<Vec<f64>>,
+}
+
+/// [`run`], also returning the recorded time series.
+pub fn run_recorded(
+    model: &Model,
+    sc: &Scenario,
+    opts: &RunOptions,
+) -> Result<(RunSummary, Timeseries), RunError> {
     let kind = opts.integrator.unwrap_or(sc.integrator);
     let dt = opts.dt.unwrap_or(sc.dt);
     let t_end = opts.t_end.unwrap_or(sc.t_end);
@@ -464,7 +484,11 @@ pub fn run(model: &Model, sc: &Scenario, opts: &RunOptions) -> Result<RunSummary
     }
     flushed?;
     drop(lock);
-    Ok(summary)
+    let series = Timeseries {
+        names: rec.channels.names,
+        rows: rec.rows,
+    };
+    Ok((summary, series))
 }
 
 /// The compiled problem (Ok(Ok)), or no problem and the reason when
