@@ -437,13 +437,13 @@ impl Model {
             self.ws.get_mut()
         };
         let mut solve = || -> Result<(), EomError> {
-            for i in 0..k {
+            for (i, &ti) in t.iter().enumerate() {
                 let (a, b) = (i * n, (i + 1) * n);
                 if sparse {
-                    system.evaluate_sparse(ws, t[i], &qs[a..b], &qds[a..b])?;
+                    system.evaluate_sparse(ws, ti, &qs[a..b], &qds[a..b])?;
                     system.solve_sparse(ws)?;
                 } else {
-                    system.accelerations(ws, t[i], &qs[a..b], &qds[a..b])?;
+                    system.accelerations(ws, ti, &qs[a..b], &qds[a..b])?;
                 }
                 os[a..b].copy_from_slice(ws.qdd.as_slice());
             }

@@ -17,7 +17,7 @@ REPO = Path(__file__).resolve().parents[3]
 
 def cli_path() -> Path:
     given = os.environ.get("FERROVIA_CLI")
-    path = Path(given) if given else REPO / "target" / "debug" / "ferrovia"
+    path = Path(given).resolve() if given else REPO / "target" / "debug" / "ferrovia"
     if not path.is_file():
         pytest.fail(
             f"the ferrovia CLI is not at {path}: build it with `cargo build --bin ferrovia` "
