@@ -203,7 +203,11 @@ impl<T> Exclusive<T> {
 /// element outputs, linearisation and scenario runs.
 #[pyclass(module = "ferrovia")]
 struct Model {
+    /// The file as given (diagnostics name it so).
     path: PathBuf,
+    /// The same file made absolute at load: runs read it again, whatever
+    /// the working directory is by then.
+    file: PathBuf,
     set: BTreeMap<String, f64>,
     model: ferrovia::Model,
     system: System,
@@ -261,6 +265,7 @@ impl Model {
         let ws = system.workspace();
         Ok(Model {
             warnings: diagnostics(&report, &path),
+            file: std::path::absolute(&path).unwrap_or_else(|_| path.clone()),
             path,
             set,
             model,
@@ -581,7 +586,7 @@ impl Model {
         overrides.extend(set.unwrap_or_default());
         let overrides: Vec<(String, f64)> = overrides.into_iter().collect();
         let loaded =
-            ferrovia::load_file(&self.path).map_err(|r| model_error(py, &r, &self.path))?;
+            ferrovia::load_file(&self.file).map_err(|r| model_error(py, &r, &self.path))?;
         let (model, sc, _warnings) =
             ferrovia::model::compile_scenario(&loaded, &overrides, scenario.as_deref())
                 .map_err(|r| model_error(py, &r, &self.path))?;

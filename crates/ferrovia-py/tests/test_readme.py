@@ -11,8 +11,10 @@ from conftest import REPO
 def readme_example() -> str:
     text = (REPO / "README.md").read_text()
     section = text.split("\n## Python\n", 1)[1].split("\n## ", 1)[0]
-    (code,) = re.findall(r"```python\n(.*?)```", section, flags=re.S)
-    return code
+    # The first example; the second needs a Slurm cluster (dask-jobqueue).
+    blocks = re.findall(r"```python\n(.*?)```", section, flags=re.S)
+    assert len(blocks) == 2 and "SLURMCluster" in blocks[1]
+    return blocks[0]
 
 
 def test_the_readme_example_runs(monkeypatch, capsys):

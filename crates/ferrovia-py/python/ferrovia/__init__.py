@@ -10,6 +10,8 @@ linearisation, and run its scenarios::
     run = model.simulate(t_end=1.0)
     run.channels["x'"]
 
+:func:`sweep` runs the cases of a parameter grid on a Dask cluster.
+
 A model that cannot be loaded raises :class:`ModelError`, whose
 ``diagnostics`` locate every problem (file, line, column, document path).
 """
@@ -25,6 +27,7 @@ from ._native import (
     SimulationError,
     SimulationResult,
 )
+from ._sweep import sweep
 
 try:
     __version__ = version("ferrovia")
@@ -39,4 +42,5 @@ __all__ = [
     "ModelError",
     "SimulationError",
     "SimulationResult",
+    "sweep",
 ]

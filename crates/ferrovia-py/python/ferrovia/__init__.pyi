@@ -2,6 +2,7 @@
 
 from collections.abc import Mapping, Sequence
 from os import PathLike
+from pathlib import Path
 from typing import Any, Literal, overload
 
 import numpy as np
@@ -67,7 +68,7 @@ class SimulationResult:
     def summary(self) -> dict[str, Any]:
         """``summary.json`` as a dict (end reason, stop distance, extremes, ...)."""
     @property
-    def out(self) -> str | None:
+    def out(self) -> Path | None:
         """The output folder when ``simulate(out=...)`` was given one."""
     def to_pandas(self) -> Any:
         """The channels as a ``pandas.DataFrame`` (needs pandas)."""
@@ -81,7 +82,7 @@ class Model:
     @property
     def name(self) -> str: ...
     @property
-    def path(self) -> str: ...
+    def path(self) -> Path: ...
     @property
     def n(self) -> int: ...
     @property
@@ -119,5 +120,22 @@ class Model:
         backend: BackendName = "auto",
         sparse: bool | None = None,
     ) -> SimulationResult: ...
+
+def sweep(
+    model_path: str | PathLike[str],
+    grid: Mapping[str, Sequence[float] | float] | Any,
+    scenario: str | None = None,
+    client: Any = None,
+    *,
+    t_end: float | None = None,
+    dt: float | None = None,
+    integrator: Integrator | None = None,
+    out: str | PathLike[str] | None = None,
+    retries: int = 1,
+) -> Any:
+    """Every case of `grid` (dict: cartesian product; DataFrame: one case a
+    row) on a Dask cluster (`client`; None: a LocalCluster here); a pandas
+    DataFrame, one row per case: its parameters, the summary's scalars and
+    `error` (empty where it ran)."""
 
 __all__: Sequence[str]
