@@ -345,6 +345,28 @@ impl Functions {
         }
     }
 
+    /// Signed friction coefficient of law `id`, the magnitude
+    /// `friction(id, state, speed)` times `sign.sign(speed)`; a law that is
+    /// odd and smooth in the speed (Curtius-Kniffler) with the exact sign is
+    /// evaluated at the signed speed instead: the same values, and the
+    /// linearisation sees its slope at zero speed, not the zero slope of
+    /// |v| and sign(v).
+    #[inline]
+    pub fn friction_signed<S: Scalar>(
+        &self,
+        id: usize,
+        state: S,
+        speed: S,
+        sign: SignRegularisation,
+    ) -> S {
+        match (self.fns.get(id), sign) {
+            (Some(Function::CurtiusKniffler(l)), SignRegularisation::Exact) => {
+                l.eval(state.abs(), speed)
+            }
+            _ => self.friction(id, state, speed) * sign.sign(speed),
+        }
+    }
+
     #[inline]
     fn friction_magnitude<S: Scalar>(&self, id: usize, f: &Function, state: S, speed: S) -> S {
         // Tables and profiles: the same opaque call for every argument order.

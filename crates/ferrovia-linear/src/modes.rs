@@ -4,7 +4,8 @@
 //! complex pairs for oscillatory modes) with right eigenvectors
 //! x = [phi, lambda phi]: phi is the mode shape over the coordinates. One
 //! mode is reported per conjugate pair (Im lambda > 0), every real
-//! eigenvalue on its own. Natural frequency f = |Im lambda| / 2 pi (the
+//! eigenvalue on its own (also the two of a pair whose |Im| is below 1e-9
+//! |lambda|, a repeated real eigenvalue split by rounding). Natural frequency f = |Im lambda| / 2 pi (the
 //! damped frequency), damping ratio zeta = -Re lambda / |lambda| (for a
 //! single oscillator m, c, k: zeta = c / (2 sqrt(k m)) exactly).
 //!
@@ -96,7 +97,11 @@ pub fn modes(system: &System, lin: &Linearization) -> Result<Vec<Mode>, LinearEr
     let mut shapes = ShapeMetrics::new(system, lin.t, &lin.q, &lin.qd, 1e-7 * lmax)?;
     let mut out = Vec::new();
     for k in 0..2 * n {
-        if s[k].im < 0.0 {
+        // One mode per oscillatory pair; a repeated real eigenvalue that the
+        // solver returns as a pair with a rounding-size imaginary part is
+        // two real modes (dropping the conjugate would lose a copy).
+        let mag = s[k].re.hypot(s[k].im);
+        if s[k].im < -1e-9 * mag {
             continue;
         }
         let phi: Vec<(f64, f64)> = (0..n).map(|i| (u[(i, k)].re, u[(i, k)].im)).collect();

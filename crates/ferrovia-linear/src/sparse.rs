@@ -217,7 +217,11 @@ fn arnoldi(
         }
         let beta = dot(&w, &w).sqrt();
         if beta <= 1e-12 * scale.max(f64::MIN_POSITIVE) {
-            // An invariant subspace: its Ritz pairs are exact.
+            // An invariant subspace, up to beta: the residuals below keep
+            // beta (not 0), so that a Ritz value much smaller than the
+            // operator's norm (a fast mode's theta) is not taken as
+            // converged on a subspace that is invariant only to rounding.
+            h[(j + 1, j)] = beta;
             size = j + 1;
             break;
         }
@@ -250,6 +254,44 @@ fn arnoldi(
     out.sort_by(|a, b| b.0.norm().total_cmp(&a.0.norm()));
     Ok(out)
 }
+
+/// Locks a converged Ritz pair: its real and imaginary parts, orthogonalised
+/// against `locked`, if they extend it to an invariant subspace of the
+/// operator to `INVARIANT_TOL` |theta|. A single Krylov space sees one copy
+/// of a repeated eigenvalue; the further "copies" it reports lie almost in
+/// the span of the first, and what is left after orthogonalisation is
+/// rounding noise (1e-6 of the vector, say) that would put a spurious
+/// eigenvalue into T = Q^T Op Q. Such a pair is not locked: the next run,
+/// projected off the locked subspace, finds the true next copy.
+fn lock_pair(
+    op: &mut ShiftInvert<'_>,
+    free: &[bool],
+    locked: &mut Vec<Vec<f64>>,
+    theta: c64,
+    parts: [&Vec<f64>; 2],
+) {
+    let before = locked.len();
+    for v in parts {
+        let mut v = v.clone();
+        let n0 = dot(&v, &v).sqrt();
+        orthogonalise(&mut v, locked, None);
+        let n1 = dot(&v, &v).sqrt();
+        if n1 > 1e-8 * n0 && n1 > 0.0 {
+            locked.push(v.iter().map(|x| x / n1).collect());
+        }
+    }
+    let mut w = vec![0.0; 2 * op.n];
+    for j in before..locked.len() {
+        apply_projected(op, free, locked, &locked[j], &mut w);
+        if dot(&w, &w).sqrt() > INVARIANT_TOL * theta.norm() {
+            locked.truncate(before);
+            return;
+        }
+    }
+}
+
+/// Relative residual |(I - Q Q^T) Op q| / |theta| of a locked vector q.
+const INVARIANT_TOL: f64 = 1e-7;
 
 /// When to stop locking eigenvalues.
 #[derive(Clone, Copy)]
@@ -321,15 +363,7 @@ fn locked_pairs(
             if theta.im < 0.0 {
                 continue; // locked with its conjugate
             }
-            for v in [re, im] {
-                let mut v = v.clone();
-                let n0 = dot(&v, &v).sqrt();
-                orthogonalise(&mut v, &locked, None);
-                let n1 = dot(&v, &v).sqrt();
-                if n1 > 1e-8 * n0 && n1 > 0.0 {
-                    locked.push(v.iter().map(|x| x / n1).collect());
-                }
-            }
+            lock_pair(op, free, &mut locked, *theta, [re, im]);
         }
         if pairs.is_empty() {
             break;

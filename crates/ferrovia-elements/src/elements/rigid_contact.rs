@@ -69,7 +69,9 @@ impl RigidContact {
     /// (travelling speed v, creep speed w, signed coefficient mu_s).
     pub fn creep<S: Scalar>(&self, cx: &Context<'_, S>) -> (S, S, S) {
         let (v, w) = self.creep_speeds(cx);
-        let mu = cx.functions.friction(self.creep_law, v, w) * self.sign.sign(w);
+        let mu = cx
+            .functions
+            .friction_signed(self.creep_law, v, w, self.sign);
         (v, w, mu)
     }
 

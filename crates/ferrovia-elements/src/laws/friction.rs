@@ -227,7 +227,10 @@ impl CurtiusKniffler {
         v.abs() * 0.01 + 0.05
     }
 
-    /// Signed coefficient mu_s(v, w).
+    /// Signed coefficient mu_s(v, w), odd and smooth in w: at w = 0 its
+    /// generic (dual-number) evaluation gives the slope 2 mu_max / w_p,
+    /// which `mu_s(v, |w|) * sign(w)` would lose (|w| and sign(w) have
+    /// slope 0 there), so an element should call it with the signed w.
     pub fn eval<S: Scalar>(&self, v: S, w: S) -> S {
         self.mu_max(v) * creep_value(w / self.w_p(v))
     }
@@ -250,12 +253,23 @@ impl CurtiusKniffler {
     }
 }
 
-/// g(x) = 2x/(1 + x^2) as 2/(x + 1/x): one formula for every x, with no
-/// branch and no overflow (x = 0 gives 2/inf = 0, a huge x gives 2/x), so
-/// the traced and generated code need no select between two forms.
+/// g(x) = 2x/(1 + x^2), odd in x, as 2/(x + 1/x) (no overflow: a huge x
+/// gives 2/x), and as its tangent 2x where |x| < 1e-150 (x = 0 included).
+///
+/// The tangent is for the derivative, not the value: over dual numbers
+/// 2/(x + 1/x) passes through 1/0 = inf at x = 0 and its derivative comes
+/// out NaN (and overflows below |x| = 1e-154), while the true slope there is
+/// g'(0) = 2. The switch is `1/x^2 >= 1e300`, which is +inf at x = 0, so
+/// the linearisation's kink scan does not see a switch at zero slip (the
+/// law is smooth there). Values are those of 2/(x + 1/x) bit for bit for
+/// |x| >= 1e-150; below, 2x is the exact value the old form rounded.
 #[inline]
 fn creep_value<S: Scalar>(x: S) -> S {
-    S::c(2.0) / (x + S::c(1.0) / x)
+    S::select(
+        S::c(1.0) / (x * x) - 1e300,
+        || x * 2.0,
+        || S::c(2.0) / (x + S::c(1.0) / x),
+    )
 }
 
 /// g(x) = 2x/(1 + x^2), g'(x) and x*g'(x), written so that no finite x
@@ -402,6 +416,83 @@ mod tests {
             1e-14,
             0.0,
         );
+    }
+
+    /// The spec's mu_s(v, |w|) * sign(w) with the earlier branch-free
+    /// shape 2/(a + 1/a), a = |w|/w_p: the values the law must keep.
+    fn magnitude_times_sign(v: f64, w: f64) -> f64 {
+        let ck = CurtiusKniffler;
+        let a = w.abs() / ck.w_p(v.abs());
+        let sign = if w > 0.0 {
+            1.0
+        } else if w < 0.0 {
+            -1.0
+        } else {
+            w
+        };
+        ck.mu_max(v.abs()) * (2.0 / (a + 1.0 / a)) * sign
+    }
+
+    #[test]
+    fn curtius_kniffler_keeps_its_values_bit_for_bit() {
+        let ck = CurtiusKniffler;
+        for v in [0.0, 0.3, 5.0, -12.0, 27.78, 83.3] {
+            let w_p = ck.w_p(v);
+            for w in [
+                0.0, 1e-150, 3.7e-12, 1e-6, 0.01, 0.08, 0.1639, 0.3278, 0.5, 3.0, 1e3, 1e200,
+            ] {
+                for w in [w * w_p / 0.3278, -w * w_p / 0.3278, w] {
+                    if w != 0.0 && w.abs() / w_p < 1e-150 {
+                        continue;
+                    }
+                    assert_eq!(
+                        ck.eval(v, w).to_bits(),
+                        magnitude_times_sign(v, w).to_bits(),
+                        "v = {v}, w = {w}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The bug this guards against: through |w| and sign(w) the dual slope
+    /// at w = 0 is 0 (and 2/(x + 1/x) alone gives NaN there); the law's
+    /// slope is d mu_s/dw = mu_max 2 (1 - x^2)/(1 + x^2)^2 / w_p, x = w/w_p,
+    /// 2 mu_max / w_p at zero slip.
+    #[test]
+    fn curtius_kniffler_dual_slope_is_the_closed_form_at_zero_slip_too() {
+        use ferrovia_expr::{Dual, DualCalls, NoUserFunctions, Sym, trace};
+        let ck = CurtiusKniffler;
+        let (traced, graph) = trace(|| ck.eval(Sym::var(0), Sym::var(1)));
+        let tape = graph.tape(&[traced]);
+        let mut buf = tape.buffer::<Dual<1>>();
+        for v in [0.0, 5.0, 27.78] {
+            let (mu_max, w_p) = (ck.mu_max(v), ck.w_p(v));
+            for w in [0.0, 1e-160, 1e-6, 0.01, -0.08, w_p, -1.7 * w_p, 3.0] {
+                let x = w / w_p;
+                let closed = mu_max * 2.0 * (1.0 - x * x) / ((1.0 + x * x) * (1.0 + x * x)) / w_p;
+                let generic = ck.eval(Dual::<1>::constant(v), Dual::<1>::seed(w, 0)).d[0];
+                tape.eval(
+                    &[Dual::constant(v), Dual::seed(w, 0)],
+                    &DualCalls(&NoUserFunctions),
+                    &mut buf,
+                );
+                let on_tape = buf[tape.root(0)].d[0];
+                let h = 1e-5 * w_p;
+                let fd = (ck.eval(v, w + h) - ck.eval(v, w - h)) / (2.0 * h);
+                for (what, d) in [("generic", generic), ("tape", on_tape), ("fd", fd)] {
+                    let tol = if what == "fd" { 1e-8 } else { 1e-14 };
+                    assert_close(d, closed, tol, tol * mu_max / w_p);
+                }
+                assert_close(ck.derivative_w(v, w), closed, 1e-14, 1e-14 * mu_max / w_p);
+            }
+            assert_close(
+                ck.eval(Dual::<1>::constant(v), Dual::<1>::seed(0.0, 0)).d[0],
+                2.0 * mu_max / w_p,
+                1e-15,
+                0.0,
+            );
+        }
     }
 
     proptest! {
