@@ -592,16 +592,26 @@ pub fn run_critical(a: &CriticalArgs, style: Style) -> Result<ExitCode> {
 
 pub const FRF_HELP: &str = concat!(
     "\
-The receptance H(f) = (K + i 2 pi f C - (2 pi f)^2 M)^-1 of the linearised
-model: the complex amplitude of coordinate --output per unit harmonic
-generalized force on coordinate --input (m/N for translations), at --points
-frequencies from --f-min to --f-max (logarithmic when f-min > 0).
+The transfer function H(f) = c^T (K + i 2 pi f C - (2 pi f)^2 M)^-1 b of the
+linearised model at --points frequencies from --f-min to --f-max (logarithmic
+when f-min > 0), from a unit harmonic input to an output:
+
+--input COORDINATE: a unit generalized force on it; --input ELEMENT: a unit
+  force along the element's axis on its first point and the opposite force on
+  its second (as the element's own force acts; spring_damper with one active
+  axis, bilinear_damper, coupler, unilateral, hertz, friction, clamp);
+  ELEMENT.x, .y or .z names the axis.
+--output COORDINATE: its complex amplitude (the receptance, m/N for
+  translations); --output ELEMENT.QUANTITY: an element's output (as
+  `assemble` lists them), linearised exactly through the same evaluation.
 
 --csv FILE: f_hz, re, im, magnitude, phase_deg; --plot FILE: magnitude and phase PNG
 
 Examples:
   ferrovia frf models/two-axle-wagon.yaml --scenario stop-braking --input z1 --output z1 \\
       --f-min 0.1 --f-max 50 --csv frf.csv --plot frf.png
+  ferrovia frf models/two-axle-wagon.yaml --input primary1 --output contact1.N \\
+      --f-min 0.5 --f-max 100
 
 ",
     exit_codes!()
@@ -612,11 +622,11 @@ Examples:
 pub struct FrfArgs {
     #[command(flatten)]
     pub at: StateArgs,
-    /// Coordinate loaded by the unit harmonic force
-    #[arg(long, value_name = "COORDINATE")]
+    /// Coordinate or element (ELEMENT, ELEMENT.x|y|z) loaded by the unit harmonic force
+    #[arg(long, value_name = "COORDINATE|ELEMENT")]
     pub input: String,
-    /// Coordinate whose amplitude is reported
-    #[arg(long, value_name = "COORDINATE")]
+    /// Coordinate or element quantity (ELEMENT.QUANTITY) whose amplitude is reported
+    #[arg(long, value_name = "COORDINATE|ELEMENT.QUANTITY")]
     pub output: String,
     #[arg(long, value_parser = parse_number)]
     pub f_min: f64,
@@ -640,26 +650,64 @@ pub fn run_frf(a: &FrfArgs, style: Style) -> Result<ExitCode> {
     }
     let s = a.at.setup(&[], style)?;
     let names = s.system.coordinates();
-    let index = |name: &str, flag: &str| -> Result<usize> {
-        names.iter().position(|c| c == name).with_context(|| {
-            format!(
-                "{flag} `{name}` is not a coordinate of `{}`; hint: its coordinates are {}",
-                a.at.model.display(),
-                names.join(", ")
-            )
-        })
-    };
-    let (i, o) = (index(&a.input, "--input")?, index(&a.output, "--output")?);
+    let coordinate = |name: &str| names.iter().position(|c| c == name);
+    let elements: Vec<&str> = s
+        .system
+        .model()
+        .elements
+        .iter()
+        .map(|e| e.name.as_str())
+        .collect();
     let lin = linearize(&s, &a.at.model)?;
+    let n = names.len();
+    let model = a.at.model.display();
+    // --input: a coordinate, an element, or ELEMENT.x|y|z.
+    let input = if let Some(i) = coordinate(&a.input) {
+        let mut b = vec![0.0; n];
+        b[i] = 1.0;
+        b
+    } else {
+        let axis_of = |s: &str| ["x", "y", "z"].iter().position(|a| *a == s);
+        let (element, axis) = match a.input.rsplit_once('.') {
+            Some((e, ax)) if !elements.contains(&a.input.as_str()) && axis_of(ax).is_some() => {
+                (e, axis_of(ax))
+            }
+            _ => (a.input.as_str(), None),
+        };
+        if !elements.contains(&element) {
+            bail!(
+                "--input `{}` is neither a coordinate nor an element of `{model}`; hint: its coordinates are {}; its elements are {}",
+                a.input,
+                names.join(", "),
+                elements.join(", ")
+            );
+        }
+        ferrovia_linear::element_input(&s.system, &lin, element, axis)
+            .with_context(|| format!("--input `{}`", a.input))?
+    };
+    // --output: a coordinate or ELEMENT.QUANTITY.
+    let output = if let Some(o) = coordinate(&a.output) {
+        ferrovia_linear::OutputRow::coordinate(n, o)
+    } else {
+        let Some((element, quantity)) = a.output.rsplit_once('.') else {
+            bail!(
+                "--output `{}` is neither a coordinate of `{model}` nor ELEMENT.QUANTITY; hint: its coordinates are {}",
+                a.output,
+                names.join(", ")
+            );
+        };
+        ferrovia_linear::element_output(&s.system, &lin, element, quantity)
+            .with_context(|| format!("--output `{}`", a.output))?
+    };
     note_kinks(&lin, style);
     let f = ferrovia_linear::frf::frequencies(a.f_min, a.f_max, a.points);
-    let h = ferrovia_linear::receptance(&lin, i, o, &f)?;
+    let h = ferrovia_linear::transfer(&lin, &input, &output, &f)?;
     let peak = h
         .iter()
         .max_by(|x, y| x.magnitude().total_cmp(&y.magnitude()));
     if let Some(p) = peak {
         crate::emit(&format!(
-            "{}: receptance {} / {}: {} points, largest |H| = {} at {:.4} Hz\n",
+            "{}: transfer {} / {}: {} points, largest |H| = {} at {:.4} Hz\n",
             s.model.name,
             a.output,
             a.input,

@@ -188,10 +188,59 @@ fn frf_writes_the_receptance() {
     ]);
     assert_eq!(code(&o), 1);
     assert!(
-        stderr(&o).contains("`zz` is not a coordinate"),
+        stderr(&o).contains("`zz` is neither a coordinate nor an element"),
         "{}",
         stderr(&o)
     );
+}
+
+#[test]
+fn frf_from_an_element_to_its_force() {
+    // A unit force along the spring (on the mass, +z) to the spring's force
+    // on the mass, -(k + i w c) z: H = -(k + i w c) / (k + i w c - w^2 m).
+    let model = scratch("oscillator-frf-element.yaml", OSCILLATOR);
+    let csv = scratch("frf-element.csv", "");
+    let o = ferrovia(&[
+        "frf",
+        &model,
+        "--input",
+        "spring",
+        "--output",
+        "spring.force",
+        "--f-min",
+        "1",
+        "--f-max",
+        "100",
+        "--points",
+        "7",
+        "--csv",
+        &csv,
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    for line in text.lines().skip(1) {
+        let x: Vec<f64> = line.split(',').map(|s| s.parse().unwrap()).collect();
+        let w = 2.0 * std::f64::consts::PI * x[0];
+        let (k, c, m) = (1.2e4f64, 30.0f64, 3.0f64);
+        let mag = k.hypot(w * c) / (k - w * w * m).hypot(w * c);
+        assert!((x[3] - mag).abs() < 1e-12 * mag, "{line}");
+    }
+    for (input, output, message) in [
+        ("spring", "spring.nope", "has no quantity `nope`"),
+        ("spring", "springs.force", "no element `springs`"),
+        ("spring", "zz", "neither a coordinate"),
+        ("spring.q", "z", "neither a coordinate nor an element"),
+    ] {
+        let o = ferrovia(&[
+            "frf", &model, "--input", input, "--output", output, "--f-min", "1", "--f-max", "10",
+        ]);
+        assert_eq!(code(&o), 1, "{input} {output}");
+        assert!(
+            stderr(&o).contains(message),
+            "{input} {output}: {}",
+            stderr(&o)
+        );
+    }
 }
 
 const PENDULUM: &str = r#"

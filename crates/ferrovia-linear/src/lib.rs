@@ -9,7 +9,8 @@
 //! - [`sparse`]: the modes nearest a shift (or below a frequency) of large
 //!   models, by shift-invert Arnoldi over a sparse LU, without forming A;
 //! - [`frf`]: the receptance H(omega) = (K + i omega C - omega^2 M)^-1
-//!   between coordinates;
+//!   between coordinates, and transfer functions from a unit force along an
+//!   element's axis to any element quantity;
 //! - [`critical`]: the lowest parameter value where a mode's real part
 //!   crosses zero (root locus, then bisection);
 //! - [`plot`]: PNG mode shapes, frequency-damping chart, root locus.
@@ -22,7 +23,7 @@ pub mod sparse;
 
 pub use critical::{CriticalOptions, CriticalSpeed, LocusPoint, critical_value};
 pub use ferrovia_eom::{Kink, LinearWorkspace, Linearization, LinearizeError, SparseLinearization};
-pub use frf::{FrfPoint, receptance};
+pub use frf::{FrfPoint, OutputRow, element_input, element_output, receptance, transfer};
 pub use modes::{Mode, ModeKind, modes};
 pub use sparse::{SparseOptions, sparse_modes};
 
