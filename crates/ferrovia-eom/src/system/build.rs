@@ -341,6 +341,7 @@ impl System {
             m_const_csr: Vec::new(),
             sp_symbolic,
             blocks,
+            diagonal: None,
             tree,
         };
         // The constant part of M, from the constant Jacobians (no workspace:
@@ -371,7 +372,44 @@ impl System {
         );
         system.m_const = dense;
         system.m_const_csr = csr;
+        system.diagonal = system.diagonal_slots();
         Ok(system)
+    }
+
+    /// The CSR slot of each m_ii when M is diagonal at every state, found
+    /// once from the pattern and the constant part: no rigid contact adds
+    /// its coupling term, no body whose Jacobian depends on the state has
+    /// more than one coordinate, and every off-diagonal constant entry is
+    /// exactly zero (bodies at their centres of mass, principal axes, small
+    /// displacements: the trailer car). None otherwise.
+    fn diagonal_slots(&self) -> Option<Vec<u32>> {
+        if self.tree.is_some() || !self.reactions.is_empty() {
+            return None;
+        }
+        let varying_coupled =
+            (0..self.bodies.len()).any(|b| self.varying[b] && self.bodies.coords(b).len() > 1);
+        if varying_coupled || self.pattern.nnz() > u32::MAX as usize {
+            return None;
+        }
+        let indptr = self.pattern.indptr();
+        let (indptr, indices) = (indptr.raw_storage(), self.pattern.indices());
+        let mut slots = Vec::with_capacity(self.n);
+        for (i, row) in indptr.windows(2).enumerate() {
+            let mut diag = None;
+            let entries = indices[row[0]..row[1]]
+                .iter()
+                .zip(&self.m_const_csr[row[0]..row[1]]);
+            for (k, (&j, &m)) in (row[0]..).zip(entries) {
+                if j == i {
+                    diag = Some(k as u32);
+                } else if m != 0.0 {
+                    // NaN included: only an exact zero stays out of the solve.
+                    return None;
+                }
+            }
+            slots.push(diag?);
+        }
+        Some(slots)
     }
 
     /// The scalar-dependent buffers of an evaluation, sized for this system

@@ -117,6 +117,9 @@ pub struct System {
     /// M's independent diagonal blocks, when all are small: the sparse
     /// solve then runs block by block (a train: one block per wagon).
     blocks: Option<Blocks>,
+    /// The CSR slot of each m_ii (n) when M is diagonal at every state
+    /// (`System::diagonal_slots`): the sparse solve is then x_i = F_i / m_ii.
+    diagonal: Option<Vec<u32>>,
     /// Models of tree bodies take the recursive path (`tree.rs`) in every public method.
     tree: Option<crate::tree::TreeSystem>,
 }

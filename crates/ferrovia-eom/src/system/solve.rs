@@ -33,6 +33,9 @@ impl System {
         let n = self.n;
         let par = faer::Par::Seq;
         let singular = EomError::Singular { t: ws.t };
+        if let Some(diagonal) = &self.diagonal {
+            return self.solve_diagonal(diagonal, ws);
+        }
         ws.qdd.copy_from(&ws.f);
         if let Some(blocks) = &self.blocks {
             let (a, b) = (&mut ws.block.0, &mut ws.block.1);
@@ -74,6 +77,32 @@ impl System {
         }
         self.finish_reactions(ws);
         Ok(())
+    }
+
+    /// [`System::solve_sparse`] of a diagonal M: x_i = F_i / m_ii, the exact
+    /// quotient (the bits the block LU gave for 1 x 1 blocks), with no
+    /// residual pass: a division has none beyond its rounding. A zero or
+    /// non-finite m_ii, or a non-finite x, is reported as the LU reported it.
+    fn solve_diagonal(&self, diagonal: &[u32], ws: &mut Workspace) -> Result<(), EomError> {
+        let m = ws.m_sparse.data();
+        let (f, x) = (ws.f.as_slice(), ws.qdd.as_mut_slice());
+        let mut ok = true;
+        for ((xi, &fi), &k) in x.iter_mut().zip(f).zip(diagonal) {
+            let mii = m[k as usize];
+            *xi = fi / mii;
+            ok &= mii != 0.0 && mii.is_finite() && xi.is_finite();
+        }
+        if !ok {
+            return Err(self.diagnose(ws).unwrap_or(EomError::Singular { t: ws.t }));
+        }
+        self.finish_reactions(ws);
+        Ok(())
+    }
+
+    /// Whether M is diagonal at every state, so that
+    /// [`System::solve_sparse`] divides instead of factoring.
+    pub fn has_diagonal_mass(&self) -> bool {
+        self.diagonal.is_some()
     }
 
     /// The element that explains a non-finite F of the last evaluation, if
