@@ -138,6 +138,7 @@ fn closed_form_run(w: &Wagon, sc: &Scenario, dir: &Path) -> (f64, f64) {
     let mut rows: Vec<Vec<f64>> = Vec::new();
     let mut row: Vec<f64> = Vec::with_capacity(names.len());
     let mut since_flush = 0;
+    let mut number = ryu::Buffer::new();
     let (mut m, mut f) = ([[0.0; 7]; 7], [0.0; 7]);
     let mut quantities = [0.0; NQ];
     let mut sample = |t: f64, y: &[f64; 14], rows: &mut Vec<Vec<f64>>| {
@@ -150,8 +151,7 @@ fn closed_form_run(w: &Wagon, sc: &Scenario, dir: &Path) -> (f64, f64) {
         row.extend_from_slice(&q);
         row.extend_from_slice(&qd);
         row.extend_from_slice(&quantities);
-        csv.write_record(row.iter().map(|x| format!("{x:.10e}")))
-            .expect("CSV row");
+        ferrovia_run::record::write_row(&mut csv, &row, &mut number).expect("CSV row");
         rows.push(row.clone());
         since_flush += 1;
         if since_flush >= 200 {

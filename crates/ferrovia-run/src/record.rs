@@ -157,7 +157,23 @@ pub struct Recorder {
     pub rows: Vec<Vec<f64>>,
     row: Vec<f64>,
     full: Vec<f64>,
+    /// The number formatter's buffer, reused for every field.
+    number: ryu::Buffer,
     since_flush: usize,
+}
+
+/// Writes one CSV record of numbers, each in its shortest form that parses
+/// back to the same f64 (`ryu`: `0.25`, `1e-7`, `-3.0000000000000004`,
+/// `NaN`, `inf`), through the reused buffer `number`: no allocation.
+pub fn write_row<W: std::io::Write>(
+    writer: &mut csv::Writer<W>,
+    row: &[f64],
+    number: &mut ryu::Buffer,
+) -> csv::Result<()> {
+    for &x in row {
+        writer.write_field(number.format(x))?;
+    }
+    writer.write_record(None::<&[u8]>)
 }
 
 impl Recorder {
@@ -174,6 +190,7 @@ impl Recorder {
             rows: Vec::new(),
             row: Vec::new(),
             full: Vec::new(),
+            number: ryu::Buffer::new(),
             since_flush: 0,
         })
     }
@@ -188,8 +205,7 @@ impl Recorder {
     ) -> Result<(), RunError> {
         self.channels
             .fill(system, ws, t, q, qd, &mut self.row, &mut self.full);
-        self.writer
-            .write_record(self.row.iter().map(|x| format!("{x:.10e}")))
+        write_row(&mut self.writer, &self.row, &mut self.number)
             .map_err(|e| RunError::Csv(e.to_string()))?;
         self.rows.push(self.row.clone());
         self.since_flush += 1;
@@ -210,5 +226,60 @@ impl Recorder {
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let i = self.channels.index(name)?;
         Some(self.rows.iter().map(|r| r[i]).collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::write_row;
+
+    /// Every number reads back as the same f64 (Rust's parser, as numpy
+    /// and pandas read the text), in the shortest form that does.
+    #[test]
+    fn numbers_round_trip_in_their_shortest_form() {
+        let values = [
+            0.0,
+            -0.0,
+            0.25,
+            0.1 + 0.2,
+            1e-7,
+            -3.0000000000000004,
+            std::f64::consts::PI * 1e-12,
+            1.0 / 3.0e200,
+            f64::MIN_POSITIVE / 3.0,
+            f64::MAX,
+            123456789.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        // Flexible: the second record, shorter, shows that records end.
+        let mut w = csv::WriterBuilder::new()
+            .flexible(true)
+            .from_writer(Vec::new());
+        let mut number = ryu::Buffer::new();
+        write_row(&mut w, &values, &mut number).expect("row");
+        write_row(&mut w, &values[..2], &mut number).expect("second row");
+        let text = String::from_utf8(w.into_inner().expect("flush")).expect("utf-8");
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 2);
+        assert!(
+            lines[0].starts_with("0.0,-0.0,0.25,0.30000000000000004,1e-7,-3.0000000000000004,"),
+            "{}",
+            lines[0]
+        );
+        assert!(lines[0].ends_with(",inf,-inf,NaN"), "{}", lines[0]);
+        assert_eq!(lines[1], "0.0,-0.0");
+        let back: Vec<f64> = lines[0]
+            .split(',')
+            .map(|x| x.parse().expect("number"))
+            .collect();
+        assert_eq!(back.len(), values.len());
+        for (x, y) in values.iter().zip(&back) {
+            assert!(
+                x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()),
+                "{x:e} read back as {y:e}"
+            );
+        }
     }
 }
