@@ -35,17 +35,45 @@ impl DiscThickness {
     }
 
     /// (u, u') at angle `theta` (rad) and angular velocity `theta_dot` (rad/s).
+    ///
+    /// One `sin_cos(theta)`; cos(k theta) and sin(k theta) of the orders up
+    /// to [`CHAIN_MAX`] follow by the angle-addition recurrence
+    /// e^{i(m+1) theta} = e^{i m theta} e^{i theta} (a few ulp per step,
+    /// and no rounding of k theta as in a direct `sin_cos(k theta)`); a
+    /// higher order, or one below the last (unsorted harmonics), takes its
+    /// own `sin_cos`.
     pub fn eval<S: Scalar>(&self, theta: S, theta_dot: S) -> (S, S) {
         let mut u = S::c(0.0);
         let mut slope = S::c(0.0);
+        let mut unit = None;
+        // e^{i m theta} = (cos, sin) of the last order m reached (m = 0: none).
+        let (mut m, mut sin_m, mut cos_m) = (0u32, S::c(0.0), S::c(1.0));
         for &(k, a) in &self.harmonics {
-            let (sin, cos) = (theta * f64::from(k)).sin_cos();
-            u += cos * a;
-            slope += sin * (a * f64::from(k));
+            if k < m || k > CHAIN_MAX {
+                (sin_m, cos_m) = (theta * f64::from(k)).sin_cos();
+                m = k;
+            } else {
+                let (s1, c1) = *unit.get_or_insert_with(|| theta.sin_cos());
+                while m < k {
+                    (sin_m, cos_m) = if m == 0 {
+                        (s1, c1)
+                    } else {
+                        (sin_m * c1 + cos_m * s1, cos_m * c1 - sin_m * s1)
+                    };
+                    m += 1;
+                }
+            }
+            u += cos_m * a;
+            slope += sin_m * (a * f64::from(k));
         }
         (u, -(theta_dot * slope))
     }
 }
+
+/// Highest order [`DiscThickness::eval`] reaches by the recurrence (a
+/// chain of at most this many complex products: round-off below 1e-15 of
+/// the amplitudes).
+const CHAIN_MAX: u32 = 16;
 
 #[cfg(test)]
 mod tests {
@@ -79,6 +107,66 @@ mod tests {
         for t in [0.0, 0.013, 0.4, 1.0] {
             let fd = central_difference(|t| d.eval(om * t + 0.3, om).0, t, 1e-7);
             assert_close(d.eval(om * t + 0.3, om).1, fd, 1e-6, 1e-12);
+        }
+    }
+
+    /// The sum written out with one `sin_cos(k theta)` per harmonic, k theta
+    /// carried with its rounding error (k theta = p + e exactly, by a fused
+    /// multiply-add; sin(p + e) = sin p + e cos p to far below an ulp), so
+    /// that it stays accurate at the angles of a whole run (theta ~ 10^3 rad).
+    fn direct(d: &DiscThickness, theta: f64, theta_dot: f64) -> (f64, f64) {
+        let (mut u, mut slope) = (0.0, 0.0);
+        for &(k, a) in &d.harmonics {
+            let k = f64::from(k);
+            let p = k * theta;
+            let e = k.mul_add(theta, -p);
+            let (s, c) = p.sin_cos();
+            u += a * (c - e * s);
+            slope += a * k * (s + e * c);
+        }
+        (u, -theta_dot * slope)
+    }
+
+    /// The recurrence against the accurate direct sum to 1e-15 of the
+    /// amplitudes (u) and of theta' sum k a_k (u'): the car's disc, unsorted
+    /// and repeated orders, orders past the recurrence's reach, over angles
+    /// from 0 to those of a 5 s run at 181 rad/s and negative ones. An order
+    /// past [`CHAIN_MAX`] takes `sin_cos(k theta)` as before, whose argument
+    /// carries the rounding of k theta (half an ulp of k |theta|): that much
+    /// more is allowed for it.
+    #[test]
+    fn recurrence_matches_the_direct_sum() {
+        let discs = [
+            disc(),
+            DiscThickness::new(vec![(6, 1e-5), (2, 2e-5), (2, 1e-6), (1, 5e-5), (16, 3e-6)])
+                .unwrap(),
+            DiscThickness::new(vec![(3, 1e-5), (17, 2e-6), (40, 1e-6), (5, 4e-6)]).unwrap(),
+            DiscThickness::new((1..=16).map(|k| (k, 1e-5 / f64::from(k))).collect()).unwrap(),
+        ];
+        let om = 181.159;
+        for d in &discs {
+            let amp: f64 = d.harmonics.iter().map(|h| h.1).sum();
+            let rate: f64 = d.harmonics.iter().map(|h| h.1 * f64::from(h.0)).sum();
+            for i in 0..400 {
+                let theta = -3.0 + f64::from(i) * 2.3;
+                let (u, ud) = d.eval(theta, om);
+                let (u0, ud0) = direct(d, theta, om);
+                // The rounding of k theta in the orders past the chain.
+                let (mut du, mut dud) = (0.0, 0.0);
+                for &(k, a) in d.harmonics.iter().filter(|h| h.0 > CHAIN_MAX) {
+                    let arg = 0.5 * f64::EPSILON * (f64::from(k) * theta).abs();
+                    du += a * arg;
+                    dud += a * f64::from(k) * om * arg;
+                }
+                assert!(
+                    (u - u0).abs() <= 1e-15 * amp + du,
+                    "theta {theta}: u {u} vs {u0}"
+                );
+                assert!(
+                    (ud - ud0).abs() <= 1e-15 * om * rate + dud,
+                    "theta {theta}: u' {ud} vs {ud0}"
+                );
+            }
         }
     }
 
