@@ -159,3 +159,39 @@ fn wagon_steps_through_the_builder_allocate_nothing() {
         );
     }
 }
+
+/// The trailer car's `braked` run as `ferrovia simulate` steps it: 82
+/// coordinates on the sparse compiled path (compiled M and F, the diagonal
+/// solve), RK4 at the scenario's dt = 5e-5 s, the brake clamped and the
+/// irregularities on. After a warm-up step, steps allocate nothing.
+#[test]
+fn steps_over_the_compiled_trailer_car_allocate_nothing() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/trailer-car.yaml");
+    let loaded = ferrovia_model::load_file(&path).unwrap_or_else(|r| panic!("{}", r.render()));
+    let (model, _, _) = ferrovia_model::compile_scenario(&loaded, &[], Some("braked"))
+        .unwrap_or_else(|r| panic!("{}", r.render()));
+    let system = ferrovia_eom::System::new(&model).expect("system");
+    let n = system.n();
+    assert_eq!(n, 82);
+    assert!(system.has_diagonal_mass());
+    let mut problem = EomProblem::compiled_sparse(&system).expect("compiles");
+    let mut rk4 = Rk4::new(n, 5e-5);
+    // t0 = 0.2 s: the clamp force is rising and the irregularities faded in.
+    rk4.init(
+        &mut problem,
+        0.2,
+        &vec![0.0; n],
+        &vec![0.0; n],
+        f64::INFINITY,
+    )
+    .expect("init");
+    rk4.step(&mut problem).expect("warm-up step");
+    let count = allocations(|| {
+        for _ in 0..100 {
+            rk4.step(&mut problem).expect("step");
+        }
+    });
+    assert!(rk4.t() > 0.2);
+    assert_eq!(count, 0, "{count} allocations in 100 steps");
+}
