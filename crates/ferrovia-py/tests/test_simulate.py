@@ -42,9 +42,9 @@ def test_channels_equal_the_cli_csv(runs):
     for j, name in enumerate(names):
         mine = result.channels[name]
         assert mine.dtype == np.float64 and mine.shape == (values.shape[0],)
-        # Rounded as the CSV writes them ({:.10e}), the values are the CSV's.
-        rounded = np.array([float(f"{v:.10e}") for v in mine])
-        np.testing.assert_array_equal(rounded, values[:, j], err_msg=name)
+        # The CSV writes every number in its shortest round-trip form, so
+        # the in-memory series and the CSV's are the same f64s.
+        np.testing.assert_array_equal(mine, values[:, j], err_msg=name)
     # The package's own CSV is the CLI's, byte for byte.
     assert (base / "py" / "timeseries.csv").read_bytes() == (
         base / "cli" / "timeseries.csv"
