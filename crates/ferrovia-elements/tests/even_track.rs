@@ -32,6 +32,8 @@ fn model(scale: f64, lambda_min: f64) -> Model {
         }],
         bodies: vec![],
         elements: vec![],
+        rails: vec![],
+        rail_points: vec![],
     }
 }
 

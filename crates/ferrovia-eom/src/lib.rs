@@ -11,6 +11,7 @@ mod dense;
 pub mod equilibrium;
 mod kinematics;
 pub mod linearize;
+mod rail;
 mod schedule;
 pub mod system;
 mod trace;

@@ -131,7 +131,8 @@ impl Topology {
         let used: Vec<Vec<usize>> = model
             .bodies
             .iter()
-            .map(|b| match &b.tree {
+            .enumerate()
+            .map(|(i, b)| match &b.tree {
                 // A tree joint's own coordinates (a mimic joint has none).
                 Some(t) => t
                     .dofs
@@ -141,7 +142,8 @@ impl Topology {
                         ferrovia_model::TreeDof::Mimic { .. } => None,
                     })
                     .collect(),
-                None => b.joint.coordinates(n),
+                // A flexible rail's modes; a rail point's are its rail's.
+                None => model.body_coordinates(i),
             })
             .collect();
         let mut owners: Vec<Option<usize>> = vec![None; n];

@@ -39,6 +39,8 @@ macro_rules! for_each_element_kind {
             WheelRail "wheel_rail" $crate::spec::WheelRailSpec, $crate::WheelRailDef;
             Clamp "clamp" $crate::spec::ClampSpec, $crate::ClampDef;
             DiscPad "disc_pad" $crate::spec::DiscPadSpec, $crate::DiscPadDef;
+            RailPad "rail_pad" $crate::spec::RailPadSpec, $crate::RailPadDef;
+            MovingLoad "moving_load" $crate::spec::MovingLoadSpec, $crate::MovingLoadDef;
         }
     };
 }

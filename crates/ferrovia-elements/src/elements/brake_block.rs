@@ -214,6 +214,8 @@ mod tests {
             }],
             bodies: vec![],
             elements: vec![],
+            rails: vec![],
+            rail_points: vec![],
         };
         let mut st = Stage::new(2);
         st.functions = crate::functions::Functions::from_model(&model).expect("functions");

@@ -80,6 +80,8 @@ mod tests {
             functions: vec![],
             bodies: vec![],
             elements: vec![],
+            rails: vec![],
+            rail_points: vec![],
         };
         for (i, m) in [22000.0, 1200.0].into_iter().enumerate() {
             model.bodies.push(ferrovia_model::Body {

@@ -86,6 +86,8 @@ mod tests {
                 })
                 .collect(),
             elements: vec![],
+            rails: vec![],
+            rail_points: vec![],
         }
     }
 

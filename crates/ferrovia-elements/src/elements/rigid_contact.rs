@@ -163,6 +163,8 @@ mod tests {
             functions: vec![model_fn],
             bodies: vec![],
             elements: vec![],
+            rails: vec![],
+            rail_points: vec![],
         };
         let mut st = Stage::new(3);
         st.functions = crate::functions::Functions::from_model(&model).expect("functions");

@@ -219,6 +219,8 @@ pub fn functions(kinds: Vec<(&str, ferrovia_model::FunctionKind)>) -> Functions 
             .collect(),
         bodies: vec![],
         elements: vec![],
+        rails: vec![],
+        rail_points: vec![],
     };
     Functions::from_model(&model).expect("functions")
 }

@@ -342,6 +342,7 @@ impl System {
             sp_symbolic,
             blocks,
             tree,
+            rails: crate::rail::Rails::new(model),
         };
         // The constant part of M, from the constant Jacobians (no workspace:
         // a dense one would be n x n).
@@ -361,6 +362,13 @@ impl System {
                 if let Some(m) = dense.as_mut() {
                     system.assemble_body(b, &jac, &mut DenseSink(m));
                 }
+            }
+        }
+        // Unit modal mass: the identity on every rail coordinate.
+        for c in system.rails.coordinates().collect::<Vec<_>>() {
+            csr[csr_slot(&system.pattern, c, c).ok_or(EomError::Pattern)?] += 1.0;
+            if let Some(m) = dense.as_mut() {
+                m[(c, c)] += 1.0;
             }
         }
         (system.m_init, system.m_const_rows) = pooled_rows(
@@ -455,6 +463,7 @@ impl System {
         };
         let mut groups: Vec<Vec<usize>> =
             (0..nb).map(|b| self.body_coordinates(b).to_vec()).collect();
+        groups.extend(self.rails.internal_groups());
         let loads: Vec<Vec<usize>> = (self.elements.iter())
             .map(|e| e.bodies().into_iter().flatten().collect())
             .collect();

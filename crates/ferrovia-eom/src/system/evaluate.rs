@@ -142,7 +142,7 @@ impl System {
             return Err(EomError::SparseWorkspace);
         }
         ws.t = t;
-        let (b, f, m) = (&mut ws.eval, ws.f.as_mut_slice(), &mut ws.m);
+        let m = &mut ws.m;
         match &self.m_const {
             Some(c) => m.as_mut_slice().copy_from_slice(c.as_slice()),
             None => {
@@ -155,6 +155,10 @@ impl System {
                 }
             }
         }
+        if !self.rails.is_empty() {
+            ws.qd.copy_from_slice(qd);
+        }
+        let (b, f, m) = (&mut ws.eval, ws.f.as_mut_slice(), &mut ws.m);
         self.evaluate_into(b, f, t, q, qd, &mut DenseSink(m))
             .map_err(EomError::from)
     }
@@ -178,6 +182,9 @@ impl System {
             return Ok(());
         }
         ws.t = t;
+        if !self.rails.is_empty() {
+            ws.qd.copy_from_slice(qd);
+        }
         let (b, f, m) = (&mut ws.eval, ws.f.as_mut_slice(), ws.m_sparse.data_mut());
         let init = Some(self.m_const_rows.as_slice());
         self.evaluate_into(b, f, t, q, qd, &mut SparseSink { m, init })
@@ -231,6 +238,7 @@ impl System {
             sink.init(m_init);
             self.evaluate_block(block, ws, f, t, qd, sink)?;
         }
+        self.rails.internal_forces(q, f);
         Ok(())
     }
 
@@ -257,6 +265,11 @@ impl System {
                 &mut ws.bias[b],
                 &mut ws.jac[self.bodies.cols(b)],
             );
+            if self.rails.is_point(b) {
+                let q = &ws.vars[..self.n];
+                self.rails
+                    .eval_point(b, t, q, qd, &mut ws.u[b], &mut ws.v[b]);
+            }
         }
         let zero = S::c(0.0);
         let kin = Kinematics { u: &ws.u, v: &ws.v };
@@ -334,6 +347,9 @@ impl System {
             for (j, &c) in self.bodies.coords(b).iter().enumerate() {
                 let col = &ws.jac[o0 + j];
                 f[c] += (0..6).map(|k| col[k] * net[k]).sum::<S>();
+            }
+            if self.rails.is_point(b) {
+                self.rails.project_point(b, t, w, f);
             }
         }
         for &r in &block.reactions {

@@ -119,6 +119,8 @@ pub struct System {
     blocks: Option<Blocks>,
     /// Models of tree bodies take the recursive path (`tree.rs`) in every public method.
     tree: Option<crate::tree::TreeSystem>,
+    /// Flexible rails and their points (`crate::rail`): empty for most models.
+    rails: crate::rail::Rails,
 }
 
 /// Every buffer an evaluation needs; create with [`System::workspace`].
@@ -222,7 +224,9 @@ impl System {
     /// Coordinates body `b`'s kinematics depend on: with the
     /// elements' bodies, the coupling structure for sparse Jacobians.
     pub fn body_coordinates(&self, b: usize) -> &[usize] {
-        self.bodies.coords(b)
+        self.rails
+            .body_coordinates(b)
+            .unwrap_or_else(|| self.bodies.coords(b))
     }
 
     /// Non-zeros of the sparsity pattern of M.

@@ -72,15 +72,18 @@ impl System {
         if let (Some(tree), Some(b)) = (&self.tree, &ws.tree) {
             return tree.kinetic_energy(b, &ws.vars[..self.n], &ws.qd);
         }
-        self.mass
-            .iter()
-            .zip(&ws.v)
-            .map(|((m, i), v)| {
-                let om = [v[3], v[4], v[5]];
-                0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-                    + 0.5 * ferrovia_elements::dot(om, mat3_vec(i, om))
-            })
-            .sum()
+        let rails = self.rails.kinetic_energy(&ws.qd);
+        rails
+            + self
+                .mass
+                .iter()
+                .zip(&ws.v)
+                .map(|((m, i), v)| {
+                    let om = [v[3], v[4], v[5]];
+                    0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+                        + 0.5 * ferrovia_elements::dot(om, mat3_vec(i, om))
+                })
+                .sum::<f64>()
     }
 
     /// Potential energy of all elements (gravity included) at the last evaluation.
@@ -94,7 +97,13 @@ impl System {
             functions: &self.functions,
             signals: &ws.tape_buf,
         };
-        self.elements.iter().map(|e| e.potential_energy(&cx)).sum()
+        let rails = self.rails.strain_energy(&ws.vars[..self.n]);
+        rails
+            + self
+                .elements
+                .iter()
+                .map(|e| e.potential_energy(&cx))
+                .sum::<f64>()
     }
 
     /// Power of each element's forces on the bodies (W) at the last

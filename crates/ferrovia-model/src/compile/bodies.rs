@@ -235,6 +235,8 @@ impl Cx<'_> {
                 }
                 JointKind::Map
             }
+            // Its modes are compiled with the coordinates (`Cx::modal_rail`).
+            J::ModalRail(_) => JointKind::ModalRail,
             // Resolved after all bodies are known (`Cx::tree_joints`).
             J::Tree { .. } => JointKind::Tree,
         };

@@ -20,6 +20,7 @@ mod elements;
 mod enabled;
 mod functions;
 mod parameters;
+mod rails;
 mod scenario;
 mod templates;
 mod trees;
@@ -314,8 +315,11 @@ impl Cx<'_> {
                 coordinates.push(name.clone());
             }
         }
+        let mut rail_counts = rails::ModeCounts::new();
         for b in &bodies {
-            for c in created_coordinates(&b.item) {
+            let mut created = created_coordinates(&b.item);
+            created.extend(self.rail_coordinates(b, &params, &mut rail_counts));
+            for c in created {
                 if seen.insert(c.clone()) {
                     coordinates.push(c);
                 }
@@ -375,8 +379,18 @@ impl Cx<'_> {
 
         let is_tree =
             self.tree_joints(&bodies, &mut out_bodies, &body_names, &coord_index, &params);
+        let mut out_rails = Vec::new();
+        for (i, b) in bodies.iter().enumerate() {
+            let mass = out_bodies[i].mass;
+            if let Some(r) = self.modal_rail(b, i, mass, &params, &coord_index, &rail_counts) {
+                out_rails.push(r);
+            }
+        }
         // Every coordinate must move some body, or M is singular.
         let mut used = vec![false; n];
+        for c in out_rails.iter().flat_map(ModalRail::all_coordinates) {
+            used[c] = true;
+        }
         for b in &out_bodies {
             for c in b.joint.coordinates(n) {
                 used[c] = true;
@@ -406,6 +420,7 @@ impl Cx<'_> {
             }
         }
 
+        let rail_points = rails::RailPoints::default();
         let mut out_elements = Vec::new();
         let mut element_paths = Vec::new();
         let mut element_names: HashMap<String, String> = HashMap::new();
@@ -457,6 +472,8 @@ impl Cx<'_> {
                 functions: &functions,
                 failed: &failed,
                 disabled: &disabled,
+                rails: &out_rails,
+                rail_points: &rail_points,
             };
             if let Some(def) = self.element(&e.item.kind, &e.path, &ctx) {
                 out_elements.push(Element {
@@ -467,13 +484,16 @@ impl Cx<'_> {
             }
         }
         self.checks(&out_bodies, &bodies);
+        let mut body_paths: Vec<String> = bodies.iter().map(|b| b.path.clone()).collect();
+        let out_rail_points =
+            rails::rail_point_bodies(&rail_points, &out_rails, &mut out_bodies, &mut body_paths);
         self.support_conflicts(&out_elements, &element_paths, &out_bodies);
         if any_failed {
             return None;
         }
 
         let paths = ModelPaths {
-            bodies: bodies.iter().map(|b| b.path.clone()).collect(),
+            bodies: body_paths,
             elements: element_paths,
         };
         let model = Model {
@@ -485,6 +505,8 @@ impl Cx<'_> {
             functions,
             bodies: out_bodies,
             elements: out_elements,
+            rails: out_rails,
+            rail_points: out_rail_points,
         };
         Some((model, paths))
     }
@@ -502,6 +524,9 @@ struct ElemCx<'a> {
     failed: &'a [bool],
     /// Disabled bodies: name -> path of their `enabled:` key.
     disabled: &'a HashMap<String, String>,
+    /// The flexible rails, and the rail points the elements create.
+    rails: &'a [ModalRail],
+    rail_points: &'a rails::RailPoints,
 }
 
 /// What stands in for a body whose joint failed: fixed, no values.
@@ -578,7 +603,7 @@ fn created_coordinates(b: &spec::BodySpec) -> Vec<String> {
                 _ => vec![c],
             }
         }
-        J::Fixed | J::Map { .. } | J::Tree { .. } => Vec::new(),
+        J::Fixed | J::Map { .. } | J::Tree { .. } | J::ModalRail(_) => Vec::new(),
     }
 }
 

@@ -76,6 +76,10 @@ pub mod limits {
     /// builder stores a body's coordinate indices in bytes
     /// (`ferrovia_eom`'s packed kinematics); a wagon body uses at most 6.
     pub const MAX_BODY_COORDINATES: usize = 256;
+    /// Modes per motion of one flexible rail (`modal_rail`): its modal
+    /// coordinates enter M's diagonal only, so the body limit above does
+    /// not apply to them.
+    pub const MAX_BODY_MODES: usize = 100_000;
 }
 
 fn options() -> Options {

@@ -292,6 +292,42 @@ pub struct DiscPadDef {
     pub v_eps: f64,
 }
 
+/// `rail_pad`: three-component pad between a rail point and a sleeper seat.
+#[derive(Debug, Clone)]
+pub struct RailPadDef {
+    pub rail: Point,
+    pub seat: Point,
+    /// k_z, k_y (N/m), k_t (N m/rad).
+    pub stiffness: [f64; 3],
+    /// c_z, c_y (N s/m), c_t (N m s/rad).
+    pub damping: [f64; 3],
+}
+
+impl ElementBodies for RailPadDef {
+    fn bodies(&self) -> Vec<Option<usize>> {
+        vec![self.rail.body, self.seat.body]
+    }
+}
+
+/// `moving_load`: a constant wrench on a moving rail point.
+#[derive(Debug, Clone)]
+pub struct MovingLoadDef {
+    /// The moving rail point (its body is a `RailPoint`).
+    pub point: Point,
+    pub x0: f64,
+    pub speed: f64,
+    /// (F_y, F_z) in N, M_x in N m.
+    pub lateral: f64,
+    pub vertical: f64,
+    pub roll: f64,
+}
+
+impl ElementBodies for MovingLoadDef {
+    fn bodies(&self) -> Vec<Option<usize>> {
+        vec![self.point.body]
+    }
+}
+
 /// Elements between two points: the axial ones and the spring-damper.
 macro_rules! two_point_bodies {
     ($($D:ty),*) => {$(

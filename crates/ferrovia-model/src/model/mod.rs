@@ -23,6 +23,12 @@ pub struct Model {
     pub functions: Vec<Function>,
     pub bodies: Vec<Body>,
     pub elements: Vec<Element>,
+    /// Flexible rails (`joint: { kind: modal_rail }`), in body order.
+    pub rails: Vec<ModalRail>,
+    /// Points of the rails where elements attach: each is a body of
+    /// `bodies` (massless, joint [`JointKind::RailPoint`]) whose state the
+    /// builder reads from its rail's modes at the abscissa X(t).
+    pub rail_points: Vec<RailPoint>,
 }
 
 impl Model {
@@ -45,6 +51,30 @@ impl Model {
 
     pub fn element_index(&self, name: &str) -> Option<usize> {
         self.elements.iter().position(|e| e.name == name)
+    }
+
+    /// The rail (index into `rails`) whose body is `b`.
+    pub fn rail_of_body(&self, b: usize) -> Option<usize> {
+        self.rails.iter().position(|r| r.body == b)
+    }
+
+    /// Coordinates body `b` moves with: its joint's, a rail's modal
+    /// coordinates, or for a rail point those of its rail it reads.
+    pub fn body_coordinates(&self, b: usize) -> Vec<usize> {
+        let n = self.n_coordinates();
+        match self.bodies[b].joint.kind {
+            JointKind::ModalRail => self
+                .rails
+                .iter()
+                .find(|r| r.body == b)
+                .map_or_else(Vec::new, ModalRail::all_coordinates),
+            JointKind::RailPoint => self
+                .rail_points
+                .iter()
+                .find(|p| p.body == b)
+                .map_or_else(Vec::new, |p| self.rails[p.rail].point_coordinates()),
+            _ => self.bodies[b].joint.coordinates(n),
+        }
     }
 
     /// Whether the bodies form a kinematic tree (`kind: tree`, URDF).
@@ -296,6 +326,11 @@ pub enum JointKind {
     Map,
     /// A link of a kinematic tree: see [`Body::tree`].
     Tree,
+    /// A flexible rail: its state is its modes ([`ModalRail`]), not u.
+    ModalRail,
+    /// A point of a flexible rail ([`RailPoint`]): massless, read and
+    /// loaded through its rail's mode shapes.
+    RailPoint,
 }
 
 impl JointKind {
@@ -308,8 +343,96 @@ impl JointKind {
             JointKind::Spatial => "spatial",
             JointKind::Map => "map",
             JointKind::Tree => "tree",
+            JointKind::ModalRail => "modal_rail",
+            JointKind::RailPoint => "rail_point",
         }
     }
+}
+
+/// A flexible rail, evaluated (spec `ModalRailSpec`; shared/specs/ballasted-train.md).
+///
+/// Hinged Timoshenko beam along +x from X = 0 (its body's `cg`) to
+/// X = `length`, alpha_k = k pi / l_r, unit modal mass: deflection
+/// z_r(X) = sum_k Z_k(X) qz_k, y_r(X) = sum_k Z_k(X) qy_k, torsion
+/// phi_r(X) = sum_k Phi_k(X) qt_k with Z_k = sqrt(2/(m_r l_r)) sin(alpha_k X),
+/// Phi_k = sqrt(2/(rho_r I_r0 l_r)) sin(alpha_k X); the shear rotations
+/// wz, wy carry cos shapes and receive no force.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalRail {
+    /// Index of the rail's body in `Model::bodies`.
+    pub body: usize,
+    /// l_r, m.
+    pub length: f64,
+    /// E_r, G_r (Pa), rho_r (kg/m^3), A_r (m^2).
+    pub young: f64,
+    pub shear: f64,
+    pub density: f64,
+    pub area: f64,
+    /// I_ry, I_rz, I_r0 (m^4).
+    pub i_y: f64,
+    pub i_z: f64,
+    pub i_0: f64,
+    /// kap_rz, kap_ry.
+    pub kappa_z: f64,
+    pub kappa_y: f64,
+    /// GK_r, N m^2.
+    pub torsion: f64,
+    /// Spacing l_s of uniform supports, m, when declared (it divides l_r).
+    pub spacing: Option<f64>,
+    /// Coordinate indices of qz_k, wz_k (NM_z each), qy_k, wy_k (NM_y), qt_k (NM_t).
+    pub qz: Vec<usize>,
+    pub wz: Vec<usize>,
+    pub qy: Vec<usize>,
+    pub wy: Vec<usize>,
+    pub qt: Vec<usize>,
+}
+
+impl ModalRail {
+    /// m_r = rho_r A_r, kg/m.
+    pub fn line_mass(&self) -> f64 {
+        self.density * self.area
+    }
+
+    /// Every modal coordinate, ascending.
+    pub fn all_coordinates(&self) -> Vec<usize> {
+        let mut c: Vec<usize> = [&self.qz, &self.wz, &self.qy, &self.wy, &self.qt]
+            .into_iter()
+            .flatten()
+            .copied()
+            .collect();
+        c.sort_unstable();
+        c
+    }
+
+    /// The coordinates a point's state reads (qz, qy, qt), ascending.
+    pub fn point_coordinates(&self) -> Vec<usize> {
+        let mut c: Vec<usize> = [&self.qz, &self.qy, &self.qt]
+            .into_iter()
+            .flatten()
+            .copied()
+            .collect();
+        c.sort_unstable();
+        c
+    }
+}
+
+/// A point of a flexible rail at the abscissa X(t) = `x0` + `speed` t (m):
+/// fixed (pads, probes: speed 0) or moving (a wheel's contact point).
+/// Its body (massless, in `Model::bodies`) has the displacement
+/// (0, y_r(X), z_r(X), phi_r(X), 0, 0) and the material velocity
+/// (0, y_r'(X), z_r'(X), phi_r'(X), 0, 0) (sums of the shapes times the
+/// modal rates; the speed of X itself does not enter); a wrench
+/// (F, M) on it loads the modes with F_z Z_k(X), F_y Z_k(X), M_x Phi_k(X).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RailPoint {
+    /// Index of the point's body in `Model::bodies`.
+    pub body: usize,
+    /// Index of its rail in `Model::rails`.
+    pub rail: usize,
+    /// X at t = 0, m.
+    pub x0: f64,
+    /// dX/dt, m/s.
+    pub speed: f64,
 }
 
 /// Small-displacement map of a body: u = (x, y, z, rx, ry, rz) as expressions

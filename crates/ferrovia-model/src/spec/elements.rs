@@ -680,3 +680,54 @@ fn element_schema(schema: &mut schemars::Schema) {
     obj.remove("properties");
     obj.remove("required");
 }
+
+element_spec! {
+    /// Three-component rail pad (shared/specs/ballasted-train.md, `pad{i}{r}`)
+    /// between a point of a rail (its foot, `{ body: RAIL, at: [X_i, 0, -h_f] }`)
+    /// and a sleeper's seat. With dz = u_z(rail) - u_z(seat), dy = u_y(rail)
+    /// - u_y(seat), dphi = rx(rail) - rx(seat): on the rail F_z = -k_z dz -
+    /// c_z dz', F_y = -k_y dy - c_y dy' at its point and the moment M_t = -k_t
+    /// dphi - c_t dphi' about x; on the seat -F_z, -F_y and -M_t. N, N m.
+    pub struct RailPadSpec {
+        /// The rail's point (usually its foot).
+        pub rail: Attachment,
+        /// The sleeper's seat under the rail.
+        pub seat: Attachment,
+        /// Vertical stiffness k_pz, N/m, and damping c_pz, N s/m.
+        pub k_z: Value,
+        #[serde(default = "zero")]
+        pub c_z: Value,
+        /// Lateral stiffness k_py, N/m, and damping c_py, N s/m.
+        #[serde(default = "zero")]
+        pub k_y: Value,
+        #[serde(default = "zero")]
+        pub c_y: Value,
+        /// Roll stiffness k_pt, N m/rad, and damping c_pt, N m s/rad.
+        #[serde(default = "zero")]
+        pub k_t: Value,
+        #[serde(default = "zero")]
+        pub c_t: Value,
+    }
+}
+
+element_spec! {
+    /// A constant load moving along a flexible rail (spec check 5): the
+    /// force (0, F_y, F_z) and the moment (M_x, 0, 0) on the rail at its
+    /// torsion centre at X(t) = x0 + speed t. N, N m; +z up, +y left.
+    pub struct MovingLoadSpec {
+        /// The rail (a body with `joint: { kind: modal_rail }`).
+        pub rail: BodyName,
+        /// X at t = 0, m (on the rail).
+        pub x0: Value,
+        /// dX/dt, m/s.
+        pub speed: Value,
+        /// Vertical force F_z on the rail, N (negative: a weight).
+        pub vertical: Value,
+        /// Lateral force F_y, N.
+        #[serde(default = "zero")]
+        pub lateral: Value,
+        /// Moment M_x about the rail's axis, N m.
+        #[serde(default = "zero")]
+        pub roll: Value,
+    }
+}

@@ -230,6 +230,16 @@ pub enum JointSpec {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         mimic: Option<MimicSpec>,
     },
+    /// A flexible rail (shared/specs/ballasted-train.md, "Track"): a
+    /// Timoshenko beam on hinged ends at X = 0 (the body's `cg`) and
+    /// X = `length` along +x, by modal superposition with unit modal mass.
+    /// It creates the coordinates `BODY.qz{k}`, `BODY.wz{k}` (k = 1..modes_z:
+    /// vertical deflection and shear rotation), `BODY.qy{k}`, `BODY.wy{k}`
+    /// (lateral) and `BODY.qt{k}` (torsion), in that order. The body's `mass`
+    /// is the rail's mass rho_r A_r l_r (kg); its `inertia` stays zero.
+    /// Elements attach at `{ body: RAIL, at: [X, dy, dz] }`: the abscissa X
+    /// (0 <= X <= length) and an offset (dy, dz) from the torsion centre.
+    ModalRail(ModalRailSpec),
     /// User-chosen generalized coordinates: each displacement component is an
     /// expression of coordinates, parameters, functions and time `t`
     /// (missing components are zero). Example: `z: alpha1*z1 + alpha2*z2`.
@@ -253,6 +263,43 @@ pub enum JointSpec {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         rz: Option<Value>,
     },
+}
+
+/// Parameters of a `modal_rail` joint (SI units).
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ModalRailSpec {
+    /// Length l_r between the hinged ends, m (> 0).
+    pub length: Value,
+    /// Vertical bending modes NM_z (a whole number >= 1).
+    pub modes_z: Value,
+    /// Lateral bending modes NM_y (a whole number >= 1).
+    pub modes_y: Value,
+    /// Torsion modes NM_t (a whole number >= 1).
+    pub modes_t: Value,
+    /// Young's modulus E_r, Pa.
+    pub young: Value,
+    /// Shear modulus G_r, Pa.
+    pub shear: Value,
+    /// Cross-section area A_r, m^2.
+    pub area: Value,
+    /// Second moment of area for vertical bending I_ry, m^4.
+    pub i_y: Value,
+    /// Second moment of area for lateral bending I_rz, m^4.
+    pub i_z: Value,
+    /// Polar moment I_r0 of the torsion shapes, m^4 (default I_ry + I_rz).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub i_0: Option<Value>,
+    /// Shear coefficient of vertical bending kap_rz.
+    pub kappa_z: Value,
+    /// Shear coefficient of lateral bending kap_ry.
+    pub kappa_y: Value,
+    /// Torsional stiffness GK_r = G_r K_rt, N m^2.
+    pub torsion: Value,
+    /// Spacing l_s of uniformly spaced supports (sleepers at (i - 1/2) l_s),
+    /// m: it must divide `length` (then N_b = l_r / l_s bays). Optional.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spacing: Option<Value>,
 }
 
 /// Motion of a tree joint (URDF joint types).

@@ -604,3 +604,60 @@ impl CompileElement for spec::DiscPadSpec {
         })
     }
 }
+
+impl CompileElement for spec::RailPadSpec {
+    type Def = RailPadDef;
+
+    fn compile(&self, cx: &mut Cx, path: &str, c: &ElemCx) -> Option<RailPadDef> {
+        let p = c.params;
+        let f = |s: &str| format!("{path}.{s}");
+        let stiffness = [
+            cx.nonneg(&self.k_z, &f("k_z"), p),
+            cx.nonneg(&self.k_y, &f("k_y"), p),
+            cx.nonneg(&self.k_t, &f("k_t"), p),
+        ];
+        let damping = [
+            cx.nonneg(&self.c_z, &f("c_z"), p),
+            cx.nonneg(&self.c_y, &f("c_y"), p),
+            cx.nonneg(&self.c_t, &f("c_t"), p),
+        ];
+        Some(RailPadDef {
+            rail: cx.attach(&self.rail, &f("rail"), c)?,
+            seat: cx.attach(&self.seat, &f("seat"), c)?,
+            stiffness,
+            damping,
+        })
+    }
+}
+
+impl CompileElement for spec::MovingLoadSpec {
+    type Def = MovingLoadDef;
+
+    fn compile(&self, cx: &mut Cx, path: &str, c: &ElemCx) -> Option<MovingLoadDef> {
+        let p = c.params;
+        let f = |s: &str| format!("{path}.{s}");
+        let x0 = cx.num(&self.x0, &f("x0"), p);
+        let speed = cx.num(&self.speed, &f("speed"), p);
+        let vertical = cx.num(&self.vertical, &f("vertical"), p);
+        let lateral = cx.num(&self.lateral, &f("lateral"), p);
+        let roll = cx.num(&self.roll, &f("roll"), p);
+        let body = cx.body_ref(&self.rail, &f("rail"), c)?;
+        let Some(rail) = c.rails.iter().position(|r| r.body == body) else {
+            cx.push(
+                Diagnostic::error(f("rail"), format!("body `{}` is not a flexible rail", &*self.rail))
+                    .expected("a body with `joint: { kind: modal_rail }`")
+                    .hint("a moving load runs along a modal rail; on a rigid body use a spring or a force element"),
+            );
+            return None;
+        };
+        let point = cx.rail_point(rail, x0, speed, [0.0, 0.0], &f("x0"), c)?;
+        Some(MovingLoadDef {
+            point,
+            x0,
+            speed,
+            lateral,
+            vertical,
+            roll,
+        })
+    }
+}

@@ -221,6 +221,17 @@ impl Cx<'_> {
                 }
             }
         };
+        if let Some(rail) = body.and_then(|b| c.rails.iter().position(|r| r.body == b)) {
+            // [X, dy, dz]: the abscissa along the rail and the offset from its torsion centre.
+            return self.rail_point(
+                rail,
+                offset[0],
+                0.0,
+                [offset[1], offset[2]],
+                &format!("{path}.at"),
+                c,
+            );
+        }
         Some(Point { body, offset })
     }
 
