@@ -572,3 +572,13 @@ elements:
   - { name: sl_lateral10, kind: spring_damper, first: sl10, second: ground, stiffness: [0, k_sy, 0], damping: [0, c_sy, 0] }
   - { name: loadL, kind: moving_load, rail: railL, x0: X_load, speed: V, vertical: -P0 }
   - { name: loadR, kind: moving_load, rail: railR, x0: X_load, speed: V, vertical: -P0 }
+scenarios:
+  moving-loads:
+    default: true
+    description: >-
+      The two loads P0 run from X = X_load along the rails at V (check 5's
+      setting on this short track), from the track at rest.
+    integrator: { kind: rk4, dt: 1.0e-5 }
+    t_end: (l_r - X_load)/V
+    output_every: 1.0e-3
+    record: [loadL.*, loadR.*, pad*.fz]

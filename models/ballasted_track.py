@@ -144,6 +144,17 @@ def write(n_b, nm_z, nm_y, nm_t, moving, out, name):
     if moving:
         for r in "LR":
             w(f"  - {{ name: load{r}, kind: moving_load, rail: rail{r}, x0: X_load, speed: V, vertical: -P0 }}")
+    if moving:
+        w("scenarios:")
+        w("  moving-loads:")
+        w("    default: true")
+        w("    description: >-")
+        w("      The two loads P0 run from X = X_load along the rails at V (check 5's")
+        w("      setting on this short track), from the track at rest.")
+        w("    integrator: { kind: rk4, dt: 1.0e-5 }")
+        w("    t_end: (l_r - X_load)/V")
+        w("    output_every: 1.0e-3")
+        w("    record: [loadL.*, loadR.*, pad*.fz]")
     with open(out, "w") as f:
         f.write("\n".join(L) + "\n")
 

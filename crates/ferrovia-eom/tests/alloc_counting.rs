@@ -199,3 +199,29 @@ fn accelerations_do_not_allocate() {
     });
     assert_eq!(n, 0, "accelerations allocated {n} times in 100 calls");
 }
+
+/// The ballasted track (flexible rails, rail points fixed and moving,
+/// pads, ballast): the rails' point states, projections and elastic forces
+/// allocate nothing either.
+#[test]
+fn track_hot_path_does_not_allocate() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/ballasted-track.yaml"
+    );
+    let (model, _) = ferrovia_model::load_model(std::path::Path::new(path), &[])
+        .unwrap_or_else(|r| panic!("{}", r.render()));
+    let sys = System::new(&model).expect("system");
+    let n = sys.n();
+    assert_eq!(n, 80);
+    // The moving loads (83.3 m/s from X = 0) stay on the 6 m rails.
+    let [ev, evs, sol] = count(&sys, 50, |k| {
+        let (_, q, qd) = state_3d(n, k);
+        (1e-3 * k as f64, q, qd)
+    });
+    assert_eq!(
+        (ev, evs, sol),
+        (0, 0, 0),
+        "allocations over 50 calls: evaluate {ev}, evaluate_sparse {evs}, solve {sol}"
+    );
+}

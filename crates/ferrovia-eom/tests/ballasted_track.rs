@@ -436,6 +436,16 @@ fn check2_static_deflection_under_two_point_loads() {
             "NM_z = {nm}: over a sleeper {z_over} mm, spec {over}"
         );
     }
+    // With the ballast shear couplings K_w (and 2 N_b modes): 0.8322 / 0.8217 mm.
+    for (x, spec) in [(60.0, 0.8322), (59.7, 0.8217)] {
+        let sys = system(&track_yaml(n_b, [2 * n_b, 1, 1], 1.0, &[(x, 0.0, -p0)]));
+        let ws = static_solution(&sys, n_b);
+        let z = -sys.force(&ws, "load0L", "z").unwrap() * 1e3;
+        assert!(
+            (z - spec).abs() <= 1e-3 * spec,
+            "K_w, X = {x}: {z} mm, spec {spec}"
+        );
+    }
 }
 
 /// `v` with 6 significant digits.
@@ -567,4 +577,32 @@ fn reference_state_t1() {
         }
     }
     insta::assert_snapshot!("t1", y);
+}
+
+/// The scenario's rail (N_b = 495: NM_z = 1980, NM_y = NM_t = 495, 5445
+/// coordinates, far above a body's 256) assembles sparse: M is the
+/// identity with one stored entry per row, the pattern built once.
+#[test]
+fn a_rail_of_1980_modes_assembles_sparse() {
+    let text = format!(
+        "version: 1\nname: rail\ngravity: [0, 0, 0]\nbodies:\n{}",
+        rail_yaml("railL", B_R, 297.0, [1980, 495, 495])
+    );
+    let sys = system(&text);
+    let n = sys.n();
+    assert_eq!(n, 2 * 1980 + 3 * 495);
+    assert_eq!(sys.nnz(), n);
+    let mut ws = sys.sparse_workspace();
+    let q: Vec<f64> = (0..n).map(|i| 1e-6 * (i as f64).sin()).collect();
+    sys.evaluate_sparse(&mut ws, 0.0, &q, &vec![0.0; n])
+        .unwrap();
+    assert!(ws.m_sparse.data().iter().all(|&m| m == 1.0));
+    sys.solve_sparse(&mut ws).unwrap();
+    // M = I: q'' = F.
+    assert!(
+        ws.qdd
+            .iter()
+            .zip(ws.f.iter())
+            .all(|(a, f)| (a - f).abs() <= 1e-12 * f.abs())
+    );
 }
