@@ -6,7 +6,9 @@
 //!
 //! Reports `x` (X(t), m), `z` and `y` (the rail's deflection under the
 //! load, m) and `fz` (N). Work: the load is not conservative on a moving
-//! point; no potential energy.
+//! point; no potential energy. A load that has left its rail (X outside
+//! [0, l_r]) makes F infinite, and [`ForceElement::diagnose`] says when and
+//! where: a run stops there with that message.
 
 use ferrovia_expr::Scalar;
 use ferrovia_model::{Model, MovingLoadDef, Point};
@@ -21,6 +23,8 @@ pub struct MovingLoad {
     point: Point,
     x0: f64,
     speed: f64,
+    /// l_r of the rail, m.
+    length: f64,
     /// (F_y, F_z) N, M_x N m.
     fy: f64,
     fz: f64,
@@ -34,21 +38,31 @@ impl MovingLoad {
             point: d.point,
             x0: d.x0,
             speed: d.speed,
+            length: d.rail_length,
             fy: d.lateral,
             fz: d.vertical,
             mx: d.roll,
         }
     }
 
+    /// X(t), m.
+    fn position<S: Scalar>(&self, t: S) -> S {
+        t * self.speed + self.x0
+    }
+
     fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
         let zero = S::c(0.0);
-        w.force_at(&self.point, [zero, S::c(self.fy), S::c(self.fz)]);
-        w.torque(self.point.body, [S::c(self.mx), zero, zero]);
+        let x = self.position(cx.t);
+        // 1 on the rail, infinite once the load has left it.
+        let on = S::c(1.0) / ((S::c(self.length) - x).step() * x.step());
+        let fz = on * self.fz;
+        w.force_at(&self.point, [zero, on * self.fy, fz]);
+        w.torque(self.point.body, [on * self.mx, zero, zero]);
         let u = cx.kin.displacement(&self.point);
-        out[0] = cx.t * self.speed + self.x0;
+        out[0] = x;
         out[1] = u[2];
         out[2] = u[1];
-        out[3] = S::c(self.fz);
+        out[3] = fz;
     }
 }
 
@@ -77,6 +91,16 @@ impl ForceElement for MovingLoad {
     }
 
     generic_apply!();
+
+    fn diagnose(&self, cx: &Context<'_>) -> Option<String> {
+        let x = self.position(cx.t);
+        (!(0.0..=self.length).contains(&x)).then(|| {
+            format!(
+                "moving load `{}` has left its rail at t = {} s: X = {x} m is outside [0, {}] m",
+                self.name, cx.t, self.length
+            )
+        })
+    }
 }
 
 #[cfg(test)]
@@ -95,6 +119,7 @@ mod tests {
                 },
                 x0: 30.0,
                 speed: 83.3,
+                rail_length: 120.0,
                 lateral: 500.0,
                 vertical: -68750.0,
                 roll: 12.0,
@@ -106,5 +131,21 @@ mod tests {
         assert_eq!(st.w[0], [0.0, 500.0, -68750.0, 12.0, 0.0, 0.0]);
         assert!((out[0] - 38.33).abs() < 1e-12);
         assert_eq!(&out[1..], &[-8e-4, 1e-5, -68750.0]);
+        let cx = |t| Context {
+            t,
+            kin: crate::Kinematics { u: &st.u, v: &st.v },
+            functions: &st.functions,
+            signals: &[],
+        };
+        assert_eq!(e.diagnose(&cx(0.1)), None);
+        // At t = 1.1 s it is at X = 121.63 m, beyond the 120 m rail.
+        let msg = e.diagnose(&cx(1.1)).expect("off the rail");
+        assert!(
+            msg.contains("`load_L` has left its rail at t = 1.1 s"),
+            "{msg}"
+        );
+        let mut st2 = Stage::new(1);
+        st2.run(1.1, &e);
+        assert!(!st2.w[0][2].is_finite());
     }
 }

@@ -316,6 +316,8 @@ pub struct MovingLoadDef {
     pub point: Point,
     pub x0: f64,
     pub speed: f64,
+    /// Length l_r of its rail, m: X(t) outside [0, l_r] stops a run.
+    pub rail_length: f64,
     /// (F_y, F_z) in N, M_x in N m.
     pub lateral: f64,
     pub vertical: f64,

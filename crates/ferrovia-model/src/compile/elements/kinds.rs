@@ -655,6 +655,7 @@ impl CompileElement for spec::MovingLoadSpec {
             point,
             x0,
             speed,
+            rail_length: c.rails[rail].length,
             lateral,
             vertical,
             roll,
