@@ -151,6 +151,13 @@ pub struct ContactPoint {
     /// Hertz's relative curvatures A (about the rolling direction) and B
     /// (about the lateral one), half the principal sums of both bodies'.
     pub rel_curv: [f64; 2],
+    /// The highest gap between this minimum and the touching point along
+    /// the wheel profile (m, from the coarse scan; the touching point's own
+    /// gap for it): a compression above it joins the two into one patch,
+    /// and it equals the gap where a secondary minimum is born or dies.
+    /// Not in the JSON (its snapshots predate it).
+    #[serde(skip)]
+    pub barrier: f64,
 }
 
 /// The contact points of one wheel, the touching one first, then the
@@ -267,6 +274,10 @@ impl Pose {
 struct Minimum {
     t: f64,
     gap: f64,
+    /// The coarse sample it was refined from.
+    k: usize,
+    /// See [`ContactPoint::barrier`].
+    barrier: f64,
 }
 
 impl Wheelset {
@@ -497,6 +508,16 @@ impl Wheelset {
         if out.is_empty() {
             return Err("no minimum of the gap".into());
         }
+        let k0 = out[0].k;
+        for m in out.iter_mut() {
+            let (a, b) = (m.k.min(k0), m.k.max(k0));
+            m.barrier = gaps[a..=b]
+                .iter()
+                .copied()
+                .filter(|g| g.is_finite())
+                .fold(m.gap, f64::max);
+        }
+        out[0].barrier = out[0].gap;
         Ok(())
     }
 
@@ -531,7 +552,12 @@ impl Wheelset {
             _ => self.samples[k].t,
         };
         let gap = self.exact(side, pose, t).map_or(f64::INFINITY, |e| e.0);
-        Minimum { t, gap }
+        Minimum {
+            t,
+            gap,
+            k,
+            barrier: f64::NAN,
+        }
     }
 
     /// The smallest gap on `side` with the wheelset at `pose`.
@@ -646,7 +672,7 @@ impl Wheelset {
                 if m.gap - g0 > self.options.max_gap && !points.is_empty() {
                     continue;
                 }
-                if let Some(p) = self.point(side, &pose, m.t) {
+                if let Some(p) = self.point(side, &pose, m.t, m.barrier) {
                     points.push(p);
                 }
             }
@@ -670,7 +696,7 @@ impl Wheelset {
     }
 
     /// The full description of the point at wheel parameter t.
-    fn point(&self, side: Side, pose: &Pose, t: f64) -> Option<ContactPoint> {
+    fn point(&self, side: Side, pose: &Pose, t: f64, barrier: f64) -> Option<ContactPoint> {
         let (gap, _, l, w, r) = self.exact(side, pose, t)?;
         let s = side.sign();
         // Tangent angle of the rail profile: contact angle, positive towards
@@ -722,6 +748,7 @@ impl Wheelset {
             curv_wheel: [k_wx, k_wy],
             curv_rail: k_ry,
             rel_curv: [0.5 * ka, 0.5 * kb],
+            barrier,
         })
     }
 }

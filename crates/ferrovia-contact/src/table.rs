@@ -77,8 +77,17 @@ pub struct ContactTable {
 
 /// Number of interpolated quantities per wheel.
 const NW: usize = 13;
-/// Quantities: z, roll, delta_r, then NW per wheel.
-const NQ: usize = 3 + 2 * NW;
+/// Per wheel for its secondary point: the gap, the barrier, then NW.
+const NS: usize = 2 + NW;
+/// Quantities: z, roll, delta_r, then NW per wheel (the touching points),
+/// then NS per wheel (the secondary points).
+const NQ: usize = 3 + 2 * NW + 2 * NS;
+/// Where the secondary point of wheel w starts (its gap).
+const fn second(w: usize) -> usize {
+    3 + 2 * NW + w * NS
+}
+/// The rail position y_rail within a point's NW block.
+const Y_RAIL: usize = 7;
 
 /// One wheel's values from a lookup. Lengths m, angles rad, curvatures 1/m;
 /// the meaning of each as in [`ContactPoint`].
@@ -103,13 +112,27 @@ pub struct WheelLookup {
 }
 
 /// A lookup's result: the wheelset's height and roll at rigid contact,
-/// Delta_r, and per wheel [left, right] its touching point.
+/// Delta_r, and per wheel [left, right] its touching point and its
+/// secondary point.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TableLookup {
     pub z: f64,
     pub roll: f64,
     pub delta_r: f64,
     pub wheels: [WheelLookup; 2],
+    /// Per wheel the secondary minimum of the gap with the smallest gap
+    /// (the second entry of [`WheelContacts::points`](crate::WheelContacts)),
+    /// where the point that will take over at a jump, or that had the
+    /// contact before it, waits. Interpolated only where both ends of a
+    /// segment have one on the same branch (its rail position moving less
+    /// than 1.5 mm between them); elsewhere absent: `second_gap` is +inf
+    /// and the point's fields 0.
+    pub second: [WheelLookup; 2],
+    /// Vertical gap of each secondary point at the rigid pose (m), +inf
+    /// when absent.
+    pub second_gap: [f64; 2],
+    /// Each secondary point's [`ContactPoint::barrier`] (m; 0 when absent).
+    pub second_barrier: [f64; 2],
 }
 
 /// Piecewise-linear cells over the uniform grid: `split[k]` is where cell k
@@ -125,28 +148,46 @@ struct Lookup {
     right: Vec<[[f64; NQ]; 2]>,
 }
 
-fn pack(z: f64, roll: f64, l: &ContactPoint, r: &ContactPoint) -> [f64; NQ] {
+fn point_values(p: &ContactPoint) -> [f64; NW] {
+    [
+        p.angle,
+        p.angle_wheel,
+        p.radius,
+        p.wheelset[0],
+        p.wheelset[1],
+        p.wheelset[2],
+        p.y_wheel,
+        p.y_rail,
+        p.rel_curv[0],
+        p.rel_curv[1],
+        p.curv_wheel[0],
+        p.curv_wheel[1],
+        p.curv_rail,
+    ]
+}
+
+/// The values of a solution: z, roll, Delta_r, the touching points and the
+/// secondary ones (gap +inf and zeros when a wheel has none).
+fn pack(s: &Solution) -> [f64; NQ] {
     let mut v = [0.0; NQ];
-    v[0] = z;
-    v[1] = roll;
+    let (l, r) = (s.wheels[0].primary(), s.wheels[1].primary());
+    v[0] = s.z;
+    v[1] = s.roll;
     v[2] = l.radius - r.radius;
     for (w, p) in [l, r].into_iter().enumerate() {
         let o = 3 + w * NW;
-        v[o..o + NW].copy_from_slice(&[
-            p.angle,
-            p.angle_wheel,
-            p.radius,
-            p.wheelset[0],
-            p.wheelset[1],
-            p.wheelset[2],
-            p.y_wheel,
-            p.y_rail,
-            p.rel_curv[0],
-            p.rel_curv[1],
-            p.curv_wheel[0],
-            p.curv_wheel[1],
-            p.curv_rail,
-        ]);
+        v[o..o + NW].copy_from_slice(&point_values(p));
+    }
+    for (w, wheel) in s.wheels.iter().enumerate() {
+        let o = second(w);
+        match wheel.points.get(1) {
+            Some(p) => {
+                v[o] = p.gap;
+                v[o + 1] = p.barrier;
+                v[o + 2..o + NS].copy_from_slice(&point_values(p));
+            }
+            None => v[o] = f64::INFINITY,
+        }
     }
     v
 }
@@ -168,16 +209,41 @@ fn unpack(v: &[f64; NQ]) -> TableLookup {
         roll: v[1],
         delta_r: v[2],
         wheels: [wheel(3), wheel(3 + NW)],
+        second: [wheel(second(0) + 2), wheel(second(1) + 2)],
+        second_gap: [v[second(0)], v[second(1)]],
+        second_barrier: [v[second(0) + 1], v[second(1) + 1]],
     }
 }
 
-fn segment(ya: f64, va: &[f64; NQ], yb: f64, vb: &[f64; NQ], y_start: f64) -> [[f64; NQ]; 2] {
+/// The linear segment through (ya, va) and (yb, vb), as value at `y_start`
+/// and slope. A wheel's secondary point is kept only when both ends have
+/// one and its rail position moves less than `branch` (m) between them:
+/// else it is absent over the segment (gap +inf, slope 0, fields 0).
+fn segment(
+    ya: f64,
+    va: &[f64; NQ],
+    yb: f64,
+    vb: &[f64; NQ],
+    y_start: f64,
+    branch: f64,
+) -> [[f64; NQ]; 2] {
     let mut c0 = [0.0; NQ];
     let mut c1 = [0.0; NQ];
     let h = yb - ya;
     for i in 0..NQ {
         c1[i] = if h > 0.0 { (vb[i] - va[i]) / h } else { 0.0 };
         c0[i] = va[i] + c1[i] * (y_start - ya);
+    }
+    for w in 0..2 {
+        let o = second(w);
+        let same = va[o].is_finite()
+            && vb[o].is_finite()
+            && (va[o + 2 + Y_RAIL] - vb[o + 2 + Y_RAIL]).abs() < branch;
+        if !same {
+            c0[o..o + NS].fill(0.0);
+            c1[o..o + NS].fill(0.0);
+            c0[o] = f64::INFINITY;
+        }
     }
     [c0, c1]
 }
@@ -298,13 +364,18 @@ impl ContactTable {
 }
 
 fn values(s: &Solution) -> [f64; NQ] {
-    pack(s.z, s.roll, s.wheels[0].primary(), s.wheels[1].primary())
+    pack(s)
 }
 
 impl Lookup {
     fn new(ys: &[f64], sols: &[Solution], limits: &[(usize, f64, Solution, Solution)]) -> Self {
         let n = ys.len() - 1;
         let dy = (ys[n] - ys[0]) / n as f64;
+        // A secondary point that moves on the rail by more than 1.5 mm
+        // (or 5 steps) between two nodes is another one: distinct minima of
+        // the benchmark set lie 3 mm and more apart, while one that is about
+        // to vanish moves fast.
+        let branch = 1.5e-3f64.max(5.0 * dy);
         let mut split = vec![f64::INFINITY; n];
         let mut left = Vec::with_capacity(n);
         let mut right = Vec::with_capacity(n);
@@ -317,11 +388,11 @@ impl Lookup {
                 Some((_, yj, sa, sb)) => {
                     let (vm, vp) = (values(sa), values(sb));
                     split[k] = *yj;
-                    left.push(segment(ys[k], &va, *yj, &vm, y_start));
-                    right.push(segment(*yj, &vp, ys[k + 1], &vb, y_start));
+                    left.push(segment(ys[k], &va, *yj, &vm, y_start, branch));
+                    right.push(segment(*yj, &vp, ys[k + 1], &vb, y_start, branch));
                 }
                 None => {
-                    let seg = segment(ys[k], &va, ys[k + 1], &vb, y_start);
+                    let seg = segment(ys[k], &va, ys[k + 1], &vb, y_start, branch);
                     left.push(seg);
                     right.push(seg);
                 }
@@ -418,6 +489,14 @@ impl YawTables {
         let mut v = [0.0; NQ];
         for k in 0..NQ {
             v[k] = a[k] + f * (b[k] - a[k]);
+        }
+        // A secondary point absent at either yaw is absent between them.
+        for w in 0..2 {
+            let o = second(w);
+            if !(a[o].is_finite() && b[o].is_finite()) {
+                v[o..o + NS].fill(0.0);
+                v[o] = f64::INFINITY;
+            }
         }
         unpack(&v)
     }

@@ -479,3 +479,68 @@ fn yaw_tables_interpolate_between_yaws() {
         mid.wheels[0].offset[0]
     );
 }
+
+/// The lookup's secondary point: at the nodes the solver's second point
+/// (its gap, barrier and position) wherever the cells on both sides keep
+/// it; a barrier never below its gap; absent (+inf) where the solver has
+/// none; mirrored between the wheels; and at a jump the point that takes
+/// over waits as the secondary one with a gap that closes to 0, the two
+/// trading places.
+#[test]
+fn lookup_gives_the_secondary_point_and_its_gap() {
+    let ws = benchmark();
+    let grid = Grid {
+        from: -8e-3,
+        step: 0.1e-3,
+        to: 8e-3,
+    };
+    let t = ContactTable::build(&ws, grid, 0.0, None).expect("table");
+    let (mut present, mut absent, mut mirrored) = (0, 0, 0);
+    for s in &t.solutions {
+        // A node next to a jump takes the limit of its neighbour cell.
+        if t.jumps.iter().any(|j| (j.y - s.y).abs() < 0.1e-3) {
+            continue;
+        }
+        let l = t.lookup(s.y);
+        match s.wheels[0].points.get(1) {
+            Some(p) if l.second_gap[0].is_finite() => {
+                present += 1;
+                assert!((l.second_gap[0] - p.gap).abs() < 1e-12, "y {}", s.y);
+                assert!((l.second_barrier[0] - p.barrier).abs() < 1e-12);
+                assert!((l.second[0].y_rail - p.y_rail).abs() < 1e-12);
+                assert!(p.barrier >= p.gap && p.gap >= 0.0, "{p:?}");
+            }
+            // Left out where a neighbour has none on the same branch.
+            Some(_) => {}
+            None => {
+                absent += 1;
+                assert_eq!(l.second_gap[0], f64::INFINITY, "y {}", s.y);
+            }
+        }
+        // At -y the lookup reads the mirror of the cell before y: where
+        // both keep the point, the same point.
+        let m = t.lookup(-s.y);
+        if l.second_gap[0].is_finite() && m.second_gap[1].is_finite() {
+            mirrored += 1;
+            assert!((m.second_gap[1] - l.second_gap[0]).abs() < 1e-9);
+            assert!((m.second[1].y_rail - l.second[0].y_rail).abs() < 1e-9);
+        }
+    }
+    assert!(
+        present > 10 && absent > 10 && mirrored > 10,
+        "{present} {absent} {mirrored}"
+    );
+    // The tread jump at 0.209 mm: before it, the point it jumps to waits
+    // as the secondary one (gap -> 0); after it, the roles are swapped.
+    let j = t
+        .jumps
+        .iter()
+        .find(|j| j.side == ferrovia_contact::Side::Left && j.y > 0.0)
+        .expect("a jump");
+    let eps = 2.0 * j.width + 1e-9;
+    let (a, b) = (t.lookup(j.y - eps), t.lookup(j.y + eps));
+    assert!(a.second_gap[0] < 1e-8 && b.second_gap[0] < 1e-8);
+    assert!((a.second[0].y_rail - b.wheels[0].y_rail).abs() < 1e-6);
+    assert!((b.second[0].y_rail - a.wheels[0].y_rail).abs() < 1e-6);
+    assert!((a.second_barrier[0] - b.second_barrier[0]).abs() < 1e-7);
+}

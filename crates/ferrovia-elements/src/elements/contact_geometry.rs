@@ -31,6 +31,20 @@
 //! with (A + B)^(-1/3)), so they are solved once ([`HertzEllipse::new`], a
 //! bisection, and [`KalkerCoefficients::nu_025`]) on a fine grid of ln(B/A)
 //! and interpolated. A table is numeric: an element on it is not traced.
+//!
+//! A wheel on profiles may touch its rail in two places: besides the
+//! touching point of the rigid search, the table keeps per wheel its
+//! secondary minimum of the gap (the next tread or flange point, gap g),
+//! and [`ContactGeometry::points`] gives it as a second [`ContactPoint`]
+//! whose `approach` is less by g. The element compresses each point by its
+//! own approach and sums their forces, so a wheel carries load on two
+//! points where the gap between them is below the Hertz compression (on
+//! S1002/UIC60 centred: a second tread point 8 um above a compression of
+//! about 70 um), and the load moves continuously from one to the other
+//! across a jump of the rigid contact point. Only two points per wheel: a
+//! third minimum is left out, and a secondary point that appears or ends
+//! between two grid nodes is absent over that cell (see
+//! [`ferrovia_contact::TableLookup::second`]).
 
 use std::sync::Arc;
 
@@ -58,6 +72,12 @@ pub struct ContactPoint<S> {
     pub ellipse: [S; 2],
     /// (C11, C22, C23, C33).
     pub kalker: [S; 4],
+    /// The depth of the dip of the gap the point sits in (m): with two
+    /// points, the barrier between them less the point's gap; +inf alone.
+    /// Of two points the less compressed one takes at most this
+    /// compression ([`capped`]): deeper, the two dips are one patch, whose
+    /// load the more compressed point carries.
+    pub cap: S,
 }
 
 /// Kalker's coefficients are tabulated at nu = 0.25 only: other values are
@@ -102,6 +122,28 @@ impl Cone {
             ellipse,
             kalker,
         })
+    }
+}
+
+impl Cone {
+    /// The contact at outward displacement `y_out` (m).
+    #[inline]
+    fn at<S: Scalar>(&self, y_out: S) -> ContactPoint<S> {
+        ContactPoint {
+            approach: y_out * self.lam,
+            delta_r: y_out * self.lam,
+            gamma: S::c(self.lam),
+            spin: S::c(self.lam),
+            shift: S::c(0.0),
+            ellipse: [S::c(self.ellipse.a_n), S::c(self.ellipse.b_n)],
+            kalker: [
+                S::c(self.kalker.c11),
+                S::c(self.kalker.c22),
+                S::c(self.kalker.c23),
+                S::c(self.kalker.c33),
+            ],
+            cap: S::c(f64::INFINITY),
+        }
     }
 }
 
@@ -225,7 +267,11 @@ impl ProfileTable {
         kalker_nu(nu)?;
         let shape = Shape::new(e / (2.0 * (1.0 - nu * nu)))?;
         let (tlo, thi) = shape.t_range();
-        let nodes = table.solutions.iter().map(|s| *s.wheels[0].primary());
+        // Every touching point and every secondary one the lookup can give.
+        let nodes = table
+            .solutions
+            .iter()
+            .flat_map(|s| s.wheels[0].points.iter().take(2).copied());
         let limits = table.jumps.iter().flat_map(|j| [j.before, j.after]);
         for c in nodes.chain(limits) {
             let [a, b] = c.rel_curv;
@@ -265,34 +311,75 @@ impl ProfileTable {
         (self.range.0..=self.range.1).contains(&y)
     }
 
-    /// The contact of the left wheel at `y` (m); NaN outside the table.
+    /// The touching point of the left wheel at `y` (m); NaN outside the table.
     #[inline]
     pub fn at(&self, y: f64) -> ContactPoint<f64> {
+        self.points(y).0[0]
+    }
+
+    /// The left wheel's touching point and, when the table has one at
+    /// `y`, its secondary point (count 2), whose approach is less by its
+    /// gap; NaN outside the table.
+    #[inline]
+    pub fn points(&self, y: f64) -> ([ContactPoint<f64>; 2], usize) {
+        const NAN: ContactPoint<f64> = ContactPoint {
+            approach: f64::NAN,
+            delta_r: f64::NAN,
+            gamma: f64::NAN,
+            spin: f64::NAN,
+            shift: f64::NAN,
+            ellipse: [f64::NAN; 2],
+            kalker: [f64::NAN; 4],
+            cap: f64::NAN,
+        };
         if !self.contains(y) {
-            return ContactPoint {
-                approach: f64::NAN,
-                delta_r: f64::NAN,
-                gamma: f64::NAN,
-                spin: f64::NAN,
-                shift: f64::NAN,
-                ellipse: [f64::NAN; 2],
-                kalker: [f64::NAN; 4],
-            };
+            return ([NAN; 2], 1);
         }
         let l = self.table.lookup(y);
-        let w = &l.wheels[0];
-        let b = w.offset[1];
-        let [a_sum, b_sum] = w.rel_curv;
-        let (ellipse, kalker) = self.shape.at(a_sum, b_sum);
-        ContactPoint {
-            approach: l.z - self.z0 + b * l.roll,
-            delta_r: w.radius - self.r0,
-            gamma: w.angle_wheel,
-            spin: w.angle_wheel.sin() * self.r0 / w.radius,
-            shift: b - self.b0,
-            ellipse,
-            kalker,
+        let point = |w: &ferrovia_contact::WheelLookup, gap: f64, cap: f64| {
+            let b = w.offset[1];
+            let [a_sum, b_sum] = w.rel_curv;
+            let (ellipse, kalker) = self.shape.at(a_sum, b_sum);
+            ContactPoint {
+                approach: l.z - self.z0 + b * l.roll - gap,
+                delta_r: w.radius - self.r0,
+                gamma: w.angle_wheel,
+                spin: w.angle_wheel.sin() * self.r0 / w.radius,
+                shift: b - self.b0,
+                ellipse,
+                kalker,
+                cap,
+            }
+        };
+        let (gap, barrier) = (l.second_gap[0], l.second_barrier[0]);
+        if gap.is_finite() {
+            let first = point(&l.wheels[0], 0.0, barrier.max(0.0));
+            (
+                [first, point(&l.second[0], gap, (barrier - gap).max(0.0))],
+                2,
+            )
+        } else {
+            ([point(&l.wheels[0], 0.0, f64::INFINITY), NAN], 1)
         }
+    }
+}
+
+/// The compressions the points take (m) from their `deltas`: of two
+/// points the less compressed one at most its [`ContactPoint::cap`], so
+/// that a point fades in and out with its dip of the gap and the two
+/// trade places at a jump of the rigid contact continuously; one point as
+/// it is.
+#[inline]
+pub fn capped<S: Scalar>(points: &[ContactPoint<S>; 2], deltas: [S; 2], count: usize) -> [S; 2] {
+    if count < 2 {
+        return deltas;
+    }
+    let [d0, d1] = deltas;
+    // Numbers only (a table): which point is less compressed.
+    if d1.value() > d0.value() {
+        [d0.min(points[0].cap), d1]
+    } else {
+        [d0, d1.min(points[1].cap)]
     }
 }
 
@@ -304,36 +391,40 @@ pub enum ContactGeometry {
 }
 
 impl ContactGeometry {
-    /// The contact at outward displacement `y_out` (m).
+    /// The touching point at outward displacement `y_out` (m).
     #[inline]
     pub fn at<S: Scalar>(&self, y_out: S) -> ContactPoint<S> {
+        let (p, _) = self.points(y_out);
+        let [first, _] = p;
+        first
+    }
+
+    /// The contact points at outward displacement `y_out` (m): the
+    /// touching one, then (count 2) a table's secondary point; the cone
+    /// has one.
+    #[inline]
+    pub fn points<S: Scalar>(&self, y_out: S) -> ([ContactPoint<S>; 2], usize) {
         match self {
-            ContactGeometry::Cone(c) => ContactPoint {
-                approach: y_out * c.lam,
-                delta_r: y_out * c.lam,
-                gamma: S::c(c.lam),
-                spin: S::c(c.lam),
-                shift: S::c(0.0),
-                ellipse: [S::c(c.ellipse.a_n), S::c(c.ellipse.b_n)],
-                kalker: [
-                    S::c(c.kalker.c11),
-                    S::c(c.kalker.c22),
-                    S::c(c.kalker.c23),
-                    S::c(c.kalker.c33),
-                ],
-            },
+            ContactGeometry::Cone(c) => {
+                let c = c.at(y_out);
+                ([c, c], 1)
+            }
             // Numbers only: an element on a table is not traced.
             ContactGeometry::Profiles(t) => {
-                let c = t.at(y_out.value().unwrap_or(f64::NAN));
-                ContactPoint {
-                    approach: S::c(c.approach),
-                    delta_r: S::c(c.delta_r),
-                    gamma: S::c(c.gamma),
-                    spin: S::c(c.spin),
-                    shift: S::c(c.shift),
-                    ellipse: c.ellipse.map(S::c),
-                    kalker: c.kalker.map(S::c),
-                }
+                let (p, n) = t.points(y_out.value().unwrap_or(f64::NAN));
+                (
+                    p.map(|c| ContactPoint {
+                        approach: S::c(c.approach),
+                        delta_r: S::c(c.delta_r),
+                        gamma: S::c(c.gamma),
+                        spin: S::c(c.spin),
+                        shift: S::c(c.shift),
+                        ellipse: c.ellipse.map(S::c),
+                        kalker: c.kalker.map(S::c),
+                        cap: S::c(c.cap),
+                    }),
+                    n,
+                )
             }
         }
     }
@@ -347,6 +438,42 @@ impl ContactGeometry {
     /// normal force N0 = Q0/cos(gamma0).
     pub fn nominal_angle(&self) -> f64 {
         self.at(0.0).gamma
+    }
+
+    /// The static compression delta0 (m) at which the wheel centred and at
+    /// rest carries `q0` (N) vertically, with Hertz constant `g`
+    /// (m/N^(2/3)): G (Q0/cos gamma0)^(2/3) on one point; with a second
+    /// point at y = 0, the root of sum_k ((delta0 + approach_k)/G)^1.5
+    /// cos(gamma_k) = Q0 (bisection; the second point compressed by
+    /// delta0 less its gap, at most its cap).
+    pub fn static_compression(&self, q0: f64, g: f64) -> f64 {
+        let (p, n) = self.points(0.0);
+        let single = g * (q0 / p[0].gamma.cos()).powf(2.0 / 3.0);
+        if n < 2 || single + p[1].approach <= 0.0 {
+            return single;
+        }
+        let load = |d: f64| -> f64 {
+            let deltas = capped(&p, [d + p[0].approach, d + p[1].approach], n);
+            p[..n]
+                .iter()
+                .zip(deltas)
+                .map(|(c, delta)| (delta.max(0.0) / g).powf(1.5) * c.gamma.cos())
+                .sum()
+        };
+        // The load grows with delta0; the second point only adds to it.
+        let (mut lo, mut hi) = (0.0, single);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if load(mid) < q0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
     }
 }
 
@@ -608,6 +735,186 @@ mod tests {
                 l.delta_r > r.delta_r,
                 "the wheel that moves out rolls on more: {y}"
             );
+        }
+    }
+
+    /// A wheel with two equal rings at c +- d of its profile, circles of
+    /// radius `rho` (z = -(rho - sqrt(rho^2 - u^2)), u = |y - c| - d), c the
+    /// wheel position over the crown's top.
+    fn two_ring_wheel(c: f64, d: f64, rho: f64) -> Profile {
+        let pts = (0..=600)
+            .map(|k| {
+                let y = -0.08 + 0.15 * k as f64 / 600.0;
+                let u = (y - c).abs() - d;
+                (y, -(rho - (rho * rho - u * u).sqrt()))
+            })
+            .collect();
+        Profile::from_points("two rings", Kind::Wheel, pts, &[]).expect("wheel")
+    }
+
+    fn element_on(
+        geometry: ContactGeometry,
+        b0: f64,
+        side: crate::elements::rail::Side,
+    ) -> super::super::wheel_rail::WheelRail {
+        use crate::elements::rail::Rail;
+        use crate::elements::wheel_rail::{WheelRail, WheelRailParams};
+        let p = WheelRailParams {
+            wheelset: 0,
+            side,
+            b0,
+            r0: R0,
+            rail: Rail {
+                speed: 30.0,
+                offset: 0.0,
+                vertical: None,
+                alignment: None,
+                cross_level: None,
+                b_c: 0.75,
+            },
+            geometry,
+            g: crate::laws::g_worn_tread(R0),
+            static_load: 60e3,
+            e: E,
+            nu: 0.25,
+            mu: 0.3,
+        };
+        WheelRail::new("w".into(), &p).expect("element")
+    }
+
+    /// Two equal rings on one crowned rail, centred: both touch at once
+    /// (the table's touching point and its secondary one at gap 0), at the
+    /// contact angles +-alpha, alpha = asin(d/(R + rho)) where the line of
+    /// the circles' centres crosses them. The element carries Q0 on the
+    /// two together: each N_k = Q0/(2 cos alpha), delta0 = G N_k^(2/3); the
+    /// lateral normal forces and the spin creep of the two points cancel
+    /// (Y = 0, M_z = 0), the longitudinal creep adds up (T_x twice one
+    /// patch's with A = cos(alpha)/(2 r), B = (1/rho + 1/R)/2).
+    #[test]
+    fn two_equal_rings_share_the_load_in_closed_form() {
+        use crate::elements::rail::Side;
+        use crate::elements::testing::Stage;
+        use crate::laws::shen_hedrick_elkins::she_factor;
+        let (r_rail, rho, d) = (0.05, 0.1, 0.01);
+        // Where the crown's top lands on the wheel: a cylinder touches it there.
+        let c = table(cone_wheel(0.0, 0.0), crown_rail(r_rail), 1e-4, 1e-4)
+            .lookup(0.0)
+            .wheels[0]
+            .y_wheel;
+        let t = table(two_ring_wheel(c, d, rho), crown_rail(r_rail), 1e-3, 1e-4);
+        let l = t.lookup(0.0);
+        let alpha = (d / (r_rail + rho)).asin();
+        assert!(l.second_gap[0].abs() < 1e-9, "gap {}", l.second_gap[0]);
+        let mut angles = [l.wheels[0].angle, l.second[0].angle];
+        angles.sort_by(f64::total_cmp);
+        assert!(
+            (angles[0] + alpha).abs() < 1e-6 && (angles[1] - alpha).abs() < 1e-6,
+            "{angles:?} vs {alpha}"
+        );
+        // The contact point on each ring: alpha from its crest.
+        let r = R0 - rho * (1.0 - alpha.cos());
+        for w in [l.wheels[0], l.second[0]] {
+            assert!((w.radius - r).abs() < 1e-7, "r {} vs {r}", w.radius);
+        }
+        let b0 = l.wheels[0].offset[1];
+        let g = ProfileTable::new(t, R0, b0, E, 0.25).expect("geometry");
+        let (points, n) = g.points(0.0);
+        assert_eq!(n, 2);
+        assert!(points.iter().all(|p| p.approach.abs() < 1e-9));
+        let q0 = 60e3;
+        let g_h = crate::laws::g_worn_tread(R0);
+        let n_k = q0 / (2.0 * alpha.cos());
+        // The patch of each point, from the circles' curvatures.
+        let e = HertzEllipse::same_material(
+            alpha.cos() / (2.0 * r),
+            0.5 * (1.0 / rho + 1.0 / r_rail),
+            E,
+            0.25,
+        )
+        .expect("ellipse");
+        let k = KalkerCoefficients::nu_025(e.ratio()).expect("kalker");
+        let g_s = E / 2.5;
+        let ab = e.a_n * e.b_n * n_k.powf(2.0 / 3.0);
+        let (f11, f23) = (g_s * ab * k.c11, g_s * ab.powf(1.5) * k.c23);
+        let xi_x = -(r - R0) / R0;
+        for (side, sg) in [(Side::Left, 1.0), (Side::Right, -1.0)] {
+            let el = element_on(ContactGeometry::Profiles(g.clone()), b0, side);
+            let delta0 = g_h * n_k.powf(2.0 / 3.0);
+            assert!(
+                (el.delta0() - delta0).abs() < 1e-9 * delta0,
+                "{} vs {delta0}",
+                el.delta0()
+            );
+            let o = Stage::new(1).run(0.0, &el);
+            let close = |what: &str, got: f64, want: f64, tol: f64| {
+                assert!((got - want).abs() <= tol, "{what}: {got} vs {want}")
+            };
+            close("N", o[0], 2.0 * n_k, 1e-6 * n_k);
+            close("Q", o[1], q0, 1e-6 * q0);
+            close("Y", o[2], 0.0, 1e-6 * q0);
+            close("M_z", o[5], 0.0, 1e-6 * q0);
+            // Each patch: T_x = -f11 xi_x, T_y = -f23 xi_sp (xi_sp = -side
+            // sin(gamma_k)/r), saturated at mu N_k.
+            let xi_sp = -sg * alpha.sin() / r;
+            let (tx, ty) = (-f11 * xi_x, -f23 * xi_sp);
+            let scale = she_factor(tx.hypot(ty) / (0.3 * n_k));
+            close("T_x", o[3], 2.0 * tx * scale, 1e-4 * (tx * scale).abs());
+            // One point alone would carry all of Q0 at a higher compression.
+            let one = g_h * (q0 / alpha.cos()).powf(2.0 / 3.0);
+            assert!(el.delta0() < 0.7 * one);
+        }
+    }
+
+    /// On S1002/UIC60 the rigid contact point jumps on the tread at
+    /// y = 0.209 mm (the contact angle from 0.024 to 0.063 rad) and at the
+    /// flange root at 4.848 mm (0.13 to 0.29 rad): the touching point alone
+    /// would make the lateral force jump with it; with its secondary point
+    /// the wheel's forces are continuous across both. (At the flange jump,
+    /// 6.252 mm, the flange's minimum of the gap appears within the grid
+    /// cell before it, so the table has no secondary point there and the
+    /// forces jump: a limit of the two-point table.)
+    #[test]
+    fn s1002_forces_are_continuous_across_a_jump_of_the_contact_point() {
+        use crate::elements::rail::Side;
+        use crate::elements::testing::Stage;
+        let data =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../ferrovia-contact/data");
+        let wheel = Profile::load(&data.join("MBench_S1002_v3.prw"), Kind::Wheel).expect("S1002");
+        let rail = Profile::load(&data.join("MBench_UIC60_v3.prr"), Kind::Rail).expect("UIC60");
+        let t = table(wheel, rail, 0.008, 1e-4);
+        let b0 = t.lookup(0.0).wheels[0].offset[1];
+        let jumps: Vec<f64> = t
+            .jumps
+            .iter()
+            .filter(|j| j.side == ferrovia_contact::Side::Left)
+            .map(|j| j.y)
+            .collect();
+        assert!(
+            jumps.len() >= 2 && (jumps[0] - 2.091e-4).abs() < 1e-6,
+            "{jumps:?}"
+        );
+        let g = ProfileTable::new(t, R0, b0, E, 0.25).expect("geometry");
+        let el = element_on(ContactGeometry::Profiles(g.clone()), b0, Side::Left);
+        for y_j in jumps.into_iter().filter(|y| *y < 6e-3) {
+            let eps = 1e-8;
+            let (a, b) = (g.at(y_j - eps), g.at(y_j + eps));
+            assert!(
+                (a.gamma - b.gamma).abs() > 0.02,
+                "the touching point jumps at {y_j}"
+            );
+            let mut st = Stage::new(1);
+            st.u[0][1] = y_j - eps;
+            let before = st.run(0.0, &el);
+            st.u[0][1] = y_j + eps;
+            let after = st.run(0.0, &el);
+            for (k, name) in ["N", "Q", "Y", "T_x", "T_y", "M_z"].iter().enumerate() {
+                assert!(
+                    (before[k] - after[k]).abs() < 1e-4 * before[0],
+                    "{name} at {y_j}: {} vs {}",
+                    before[k],
+                    after[k]
+                );
+            }
         }
     }
 }

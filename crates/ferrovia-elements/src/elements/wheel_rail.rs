@@ -39,12 +39,26 @@
 //! in track axes; a flange force of a separate [`Flange`](super::flange::Flange)
 //! is not in it) and `dQ_Q0` = (Q0 - Q)/Q0, the wheel unloading (positive
 //! when unloaded, 1 at lift-off).
+//!
+//! On profiles the geometry may give a second contact point (the table's
+//! secondary minimum of the gap, its approach less by the gap): each point k
+//! is compressed by `delta_k` (the formula above with its own approach and
+//! arm b_k; the less compressed of two at most by its cap, the depth of the
+//! dip of the gap it sits in, so that a point fades in and out with its dip,
+//! a shallow dip next to the touching point adds little, and the two trade
+//! places continuously at a jump: [`capped`]) and has its own
+//! Hertz force, creepages (delta_r_k, spin_k),
+//! ellipse, Kalker forces and saturation at mu N_k; the wheel's wrench is
+//! their sum. `N`, `Q`, `Y`, `T_x`, `T_y`, `M_z` report the sums (so Y_Q,
+//! dQ_Q0 are the wheel's), `delta` and the creepages the touching point's.
+//! delta0 is then the compression at which the centred wheel carries Q0 on
+//! both points together ([`ContactGeometry::static_compression`]).
 
 use ferrovia_expr::Scalar;
 use ferrovia_model::{ContactGeometryDef, Model, Point, WheelRailDef};
 
 use super::BuildElement;
-use super::contact_geometry::{Cone, ContactGeometry, ContactPoint, ProfileTable};
+use super::contact_geometry::{Cone, ContactGeometry, ContactPoint, ProfileTable, capped};
 use super::rail::{Rail, Side, positive};
 use crate::laws::shen_hedrick_elkins::she_factor;
 use crate::laws::{ParamError, non_negative};
@@ -104,11 +118,18 @@ impl WheelRail {
                 max: 0.5,
             });
         }
-        let n0 = p.static_load / p.geometry.nominal_angle().cos();
+        let delta0 = match &p.geometry {
+            // The spec's delta0 = G (Q0/cos lam)^(2/3), bit for bit.
+            ContactGeometry::Cone(_) => {
+                let n0 = p.static_load / p.geometry.nominal_angle().cos();
+                p.g * n0.powf(2.0 / 3.0)
+            }
+            ContactGeometry::Profiles(_) => p.geometry.static_compression(p.static_load, p.g),
+        };
         Ok(WheelRail {
             name,
             p: p.clone(),
-            delta0: p.g * n0.powf(2.0 / 3.0),
+            delta0,
             g_s: p.e / (2.0 * (1.0 + p.nu)),
         })
     }
@@ -118,26 +139,65 @@ impl WheelRail {
         self.delta0
     }
 
-    /// The contact at the wheelset's rail-relative displacement and the
-    /// normal compression delta (m).
+    /// The contact points at the wheelset's rail-relative displacement
+    /// with their normal compressions delta (m), and how many there are
+    /// (the touching point first).
     #[inline]
-    fn compression<S: Scalar>(&self, cx: &Context<'_, S>) -> (ContactPoint<S>, S) {
+    fn compressions<S: Scalar>(&self, cx: &Context<'_, S>) -> ([(ContactPoint<S>, S); 2], usize) {
         let p = &self.p;
         let side = p.side.sign();
         let u = &cx.kin.u[p.wheelset];
         let s = p.rail.position(cx.t);
         let dy = u[1] - p.rail.lateral(cx.functions, s);
         let z_r = p.rail.vertical(cx.functions, s, p.side);
-        let c = p.geometry.at(dy * side);
-        let delta = z_r - u[2] - u[3] * (c.shift + p.b0) * side + c.approach + self.delta0;
-        (c, delta)
+        let ([c0, c1], n) = p.geometry.points(dy * side);
+        let delta = |c: &ContactPoint<S>| {
+            z_r - u[2] - u[3] * (c.shift + p.b0) * side + c.approach + self.delta0
+        };
+        let d0 = delta(&c0);
+        // One point (the cone, traced): no second expression.
+        let d1 = if n == 2 { delta(&c1) } else { d0 };
+        ([(c0, d0), (c1, d1)], n)
     }
 
     fn apply_s<S: Scalar>(&self, cx: &Context<'_, S>, w: &mut Wrenches<'_, S>, out: &mut [S]) {
+        let ([(c0, d0), (c1, d1)], count) = self.compressions(cx);
+        let points = [c0, c1];
+        let taken = capped(&points, [d0, d1], count);
+        // The touching point alone is the cone's expression, unchanged.
+        let mut sum = self.point_forces(cx, w, &c0, taken[0]);
+        out[6..10].copy_from_slice(&[d0, sum[6], sum[7], sum[8]]);
+        if count == 2 {
+            let o = self.point_forces(cx, w, &c1, taken[1]);
+            for (s, o) in sum.iter_mut().zip(o).take(6) {
+                *s += o;
+            }
+        }
+        let p = &self.p;
+        out[..6].copy_from_slice(&sum[..6]);
+        let (big_q, big_y) = (sum[1], sum[2]);
+        out[10] = S::select(-big_q, || S::c(0.0), || big_y / big_q);
+        out[11] = if p.static_load > 0.0 {
+            (S::c(p.static_load) - big_q) / p.static_load
+        } else {
+            S::c(0.0)
+        };
+    }
+
+    /// One contact point's forces at compression `delta`, added to the
+    /// wheelset's wrench: returns N, Q, Y, T_x, T_y, M_z and xi_x, xi_y,
+    /// xi_sp.
+    #[inline]
+    fn point_forces<S: Scalar>(
+        &self,
+        cx: &Context<'_, S>,
+        w: &mut Wrenches<'_, S>,
+        c: &ContactPoint<S>,
+        delta: S,
+    ) -> [S; 9] {
         let p = &self.p;
         let side = p.side.sign();
         let (u, v) = (&cx.kin.u[p.wheelset], &cx.kin.v[p.wheelset]);
-        let (c, delta) = self.compression(cx);
         let b = c.shift + p.b0;
 
         // Normal: Hertz, tilt.
@@ -183,23 +243,7 @@ impl WheelRail {
             f,
         );
         w.torque(Some(p.wheelset), [m[0], m[1], m[2] + m_z]);
-
-        out[0] = n;
-        out[1] = big_q;
-        out[2] = big_y;
-        out[3] = t_x;
-        out[4] = t_y;
-        out[5] = m_z;
-        out[6] = delta;
-        out[7] = xi_x;
-        out[8] = xi_y;
-        out[9] = xi_sp;
-        out[10] = S::select(-big_q, || S::c(0.0), || big_y / big_q);
-        out[11] = if p.static_load > 0.0 {
-            (S::c(p.static_load) - big_q) / p.static_load
-        } else {
-            S::c(0.0)
-        };
+        [n, big_q, big_y, t_x, t_y, m_z, xi_x, xi_y, xi_sp]
     }
 }
 
@@ -299,11 +343,22 @@ impl ForceElement for WheelRail {
         })
     }
 
-    /// The Hertz spring's energy, the integral of N over delta:
-    /// (2/5) N delta for delta > 0.
+    /// The Hertz springs' energy, the integral of N over delta:
+    /// (2/5) N delta for delta > 0, summed over the contact points (beyond
+    /// a secondary point's cap its N stays, and so does the slope).
     fn potential_energy(&self, cx: &Context<'_>) -> f64 {
-        let delta = self.compression(cx).1.max(0.0);
-        0.4 * delta * (delta / self.p.g).powf(1.5)
+        let ([(c0, d0), (c1, d1)], n) = self.compressions(cx);
+        let taken = capped(&[c0, c1], [d0, d1], n);
+        [d0, d1]
+            .iter()
+            .zip(taken)
+            .take(n)
+            .map(|(delta, d)| {
+                let d = d.max(0.0);
+                let n_d = (d / self.p.g).powf(1.5);
+                0.4 * d * n_d + n_d * (delta.max(0.0) - d)
+            })
+            .sum()
     }
 }
 
