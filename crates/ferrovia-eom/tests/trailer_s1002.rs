@@ -128,3 +128,112 @@ fn s0_on_the_profiles_carries_the_static_load_symmetrically() {
     assert!(sys.trace().is_err());
 }
 
+/// The benchmark wheelset solved directly by the contact crate (not through
+/// the model's table): the model's placement, its defaults.
+fn benchmark() -> ferrovia_contact::Wheelset {
+    use ferrovia_contact::{Kind, Placement, Profile, SearchOptions, Wheelset};
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../ferrovia-contact/data");
+    let wheel = Profile::load(&data.join("MBench_S1002_v3.prw"), Kind::Wheel).expect("S1002");
+    let rail = Profile::load(&data.join("MBench_UIC60_v3.prr"), Kind::Rail).expect("UIC60");
+    Wheelset::new(wheel, rail, Placement::default(), SearchOptions::default()).expect("placement")
+}
+
+/// The lateral force of a laterally displaced wheelset on the profiles
+/// (issue 16's critical check of the dynamic geometry): wheelset w1 of the
+/// car, without friction (only the normal forces act), at y = 2, 5, 8 mm
+/// in the rigid pose (heave and roll of the rigid contact, so every
+/// touching point is compressed by delta0). The gravitational stiffness is
+/// the lateral part of the normal forces, -sum side N_k sin(theta_k): the
+/// element's Y against theta_k computed independently of the table's
+/// contact angle, from the rigid kinematics alone. The gap stays 0 along
+/// the rigid motion y -> (z(y), roll(y)), so the normal n = (0, -side sin
+/// theta, cos theta) is orthogonal to the motion of the wheel's material
+/// point at the contact, p = centre + roll x (p - centre):
+/// tan theta = side (z' + p_y roll')/(1 - p_z roll'), z' and roll' by
+/// central differences of direct solves (p relative to the axle centre).
+/// A wheel with a second loaded point (the tread beside the flange root at
+/// 5 mm) takes that point's angle from the solver, and its two normal
+/// forces from the element's N and Q.
+#[test]
+fn a_displaced_wheelset_pushes_back_with_its_gravitational_stiffness() {
+    let sys = system(&[("mu_wr", 0.0)]);
+    let ws_contact = benchmark();
+    let z0 = ws_contact.solve(0.0, 0.0, None).expect("centred").z;
+    let q0 = s0(&sys);
+    let qd = vec![0.0; sys.n()];
+    let mut ws = sys.workspace();
+    let (iy, iz, irx) = (
+        index(&sys, "w1.y"),
+        index(&sys, "w1.z"),
+        index(&sys, "w1.rx"),
+    );
+    let mut two_points = 0;
+    for y in [2e-3, 5e-3, 8e-3] {
+        let s = ws_contact.solve(y, 0.0, None).expect("contact");
+        let h = 1e-6;
+        let (sp, sm) = (
+            ws_contact.solve(y + h, 0.0, None).expect("y + h"),
+            ws_contact.solve(y - h, 0.0, None).expect("y - h"),
+        );
+        let dz = (sp.z - sm.z) / (2.0 * h);
+        let droll = (sp.roll - sm.roll) / (2.0 * h);
+        let mut q = q0.clone();
+        (q[iy], q[iz], q[irx]) = (y, s.z - z0, s.roll);
+        sys.evaluate(&mut ws, 0.0, &q, &qd).expect("evaluate");
+        let mut total = [0.0; 2];
+        for (w, (name, side)) in [("contact_w1L", 1.0), ("contact_w1R", -1.0)]
+            .into_iter()
+            .enumerate()
+        {
+            let wheel = &s.wheels[w];
+            let p = wheel.primary();
+            let (p_y, p_z) = (p.track[1] - y, p.track[2] - s.z);
+            let theta = (side * (dz + p_y * droll) / (1.0 - p_z * droll)).atan();
+            // The table's angle (the profile's slope) agrees with it.
+            assert!(
+                (theta - p.angle).abs() < 1e-4,
+                "{name} at {y}: {theta} vs {}",
+                p.angle
+            );
+            let (n, big_q, big_y) = (
+                out(&sys, &ws, name, "N"),
+                out(&sys, &ws, name, "Q"),
+                out(&sys, &ws, name, "Y"),
+            );
+            assert!(n > 0.5 * P0, "{name} at {y}: N {n}");
+            let expected = match wheel.points.get(1) {
+                // One point: N along the normal, Q = N cos theta.
+                _ if (big_q - n * theta.cos()).abs() < 1e-6 * n => -side * n * theta.sin(),
+                // Two points: N_1 + N_2 = N, N_1 cos th_1 + N_2 cos th_2 = Q.
+                Some(p2) => {
+                    two_points += 1;
+                    let (c1, c2) = (theta.cos(), p2.angle.cos());
+                    let n2 = (big_q - n * c1) / (c2 - c1);
+                    assert!(n2 > 0.0 && n2 < n, "{name} at {y}: N_2 {n2} of {n}");
+                    println!("{name} at {y}: the second point carries {n2:.0} N of {n:.0} N");
+                    -side * ((n - n2) * theta.sin() + n2 * p2.angle.sin())
+                }
+                None => panic!(
+                    "{name} at {y}: Q {big_q} is not N cos theta {}",
+                    n * theta.cos()
+                ),
+            };
+            assert!(
+                (big_y - expected).abs() < 2e-4 * n,
+                "{name} at {y}: Y {big_y} vs {expected}"
+            );
+            total[0] += big_y;
+            total[1] += expected;
+        }
+        // The rails push the wheelset back to the centre.
+        assert!(total[0] < 0.0, "at {y}: {total:?}");
+        println!(
+            "y = {:.0} mm: lateral force {:.1} N (gravitational stiffness {:.1} N, {:.3} MN/m)",
+            y * 1e3,
+            total[0],
+            total[1],
+            -total[1] / y * 1e-6
+        );
+    }
+    assert_eq!(two_points, 1, "the flange root's neighbour at 5 mm");
+}
