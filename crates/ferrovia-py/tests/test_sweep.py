@@ -87,25 +87,40 @@ def test_every_case_equals_the_serial_run_and_a_failing_case_is_reported(client,
         assert_rows_equal(row, serial(params, tmp_path))
 
 
+def held_case(model, case, overrides, gate):
+    """`run_case` behind a gate: the task says which worker process runs
+    it, then waits for the test to open the gate, so that the kill lands
+    mid-task however fast the case itself is."""
+    import pathlib
+
+    gate = pathlib.Path(gate)
+    (gate / f"started-{os.getpid()}").touch()
+    while not (gate / "go").exists():
+        time.sleep(0.02)
+    return ferrovia._sweep.run_case(model, case, None, overrides)
+
+
 def test_a_killed_workers_cases_are_rerun(client, tmp_path):
     pids = client.run(os.getpid)
     cases = ferrovia._sweep.cases({"v0": [10.0, 12.0, 14.0, 16.0, 18.0, 20.0], **EVEN})
-    # Cases of a few seconds each, so that the kill lands mid-case.
+    gate = tmp_path / "gate"
+    gate.mkdir()
     futures = [
-        client.submit(ferrovia._sweep.run_case, WAGON, c, None, {"t_end": 2.0}, pure=False)
+        client.submit(held_case, WAGON, c, {"t_end": 2.0}, str(gate), pure=False)
         for c in cases
     ]
-    # Kill the worker that is running a case, mid-case.
+    # Kill a worker process that is inside a task, then open the gate.
     deadline = time.monotonic() + 120
-    victim = None
-    while victim is None and time.monotonic() < deadline:
-        busy = [w for w, tasks in client.processing().items() if tasks]
-        victim = busy[0] if busy else None
-        time.sleep(0.2)
-    assert victim is not None
-    time.sleep(0.5)
-    assert not all(f.done() for f in futures)
-    os.kill(pids[victim], signal.SIGKILL)
+    started = []
+    while not started and time.monotonic() < deadline:
+        started = sorted(gate.glob("started-*"))
+        time.sleep(0.05)
+    assert started, "no task started within 120 s"
+    victim_pid = int(started[0].name.split("-")[1])
+    victim = next(w for w, pid in pids.items() if pid == victim_pid)
+    assert not any(f.done() for f in futures)
+    os.kill(victim_pid, signal.SIGKILL)
+    (gate / "go").touch()
     rows = client.gather(futures)
     # The scheduler counts, per task, the workers that died running it.
     suspicious = client.run_on_scheduler(
