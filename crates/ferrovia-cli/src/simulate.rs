@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
-use ferrovia::model::scenario::IntegratorKind;
+use ferrovia::model::scenario::{IntegratorKind, ScenarioSpec};
 use ferrovia::run::{Backend, EndReason, RunOptions};
 
 use crate::args::SetArgs;
@@ -16,7 +16,9 @@ use crate::style::Style;
 pub const AFTER_HELP: &str = concat!(
     "\
 Without --scenario the model's default scenario runs (the one marked
-`default: true`, or its only one). Outputs in DIR (default out/MODEL-SCENARIO):
+`default: true`, or its only one). A model that declares no scenarios (a
+converted URDF) runs its free motion from the zero state under gravity with
+dopri5 when --t-end is given. Outputs in DIR (default out/MODEL-SCENARIO):
   timeseries.csv  time, every coordinate and velocity, every element's forces
   summary.json    end reason and time, stop distance and time, extremes, ...
   *.png           plots (brake forces with the block force, speed, normal forces,
@@ -126,6 +128,19 @@ pub fn run(a: &SimulateArgs, style: Style) -> Result<ExitCode> {
             return Err(crate::Reported.into());
         }
     };
+    // A model without scenarios (a converted URDF, a model under
+    // development) runs its free motion from the zero state when given an
+    // end time (issue 21.3); without one, the located error below says so.
+    let mut loaded = loaded;
+    if loaded.document.scenarios.is_empty()
+        && a.scenario.is_none()
+        && let Some(t_end) = a.t_end
+    {
+        loaded.document.scenarios.insert(
+            ScenarioSpec::FREE_MOTION.to_string(),
+            ScenarioSpec::free_motion(t_end),
+        );
+    }
     let (model, scenario, warnings) =
         match ferrovia::model::compile_scenario(&loaded, &a.set.values, a.scenario.as_deref()) {
             Ok(x) => x,

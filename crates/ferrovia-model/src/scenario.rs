@@ -49,6 +49,40 @@ pub struct ScenarioSpec {
     pub statistics: Option<StatisticsSpec>,
 }
 
+impl ScenarioSpec {
+    /// Name of the scenario [`ScenarioSpec::free_motion`] makes.
+    pub const FREE_MOTION: &'static str = "free-motion";
+
+    /// What `simulate` runs on a model that declares no scenarios (a
+    /// converted URDF, a model under development): the zero state, no
+    /// equilibrium, free motion under the model's gravity and elements until
+    /// `t_end`, with dopri5 (adaptive: a model nobody tuned a step for).
+    pub fn free_motion(t_end: f64) -> Self {
+        ScenarioSpec {
+            description: Some(
+                "free motion from the zero state (the model declares no scenarios)".to_string(),
+            ),
+            default: true,
+            functions: BTreeMap::new(),
+            parameters: BTreeMap::new(),
+            initial: InitialSpec {
+                equilibrium: false,
+                ..InitialSpec::default()
+            },
+            integrator: IntegratorSpec {
+                kind: IntegratorKind::Dopri5,
+                dt: Value::Number(1e-3),
+                ..IntegratorSpec::default()
+            },
+            t_end: Value::Number(t_end),
+            standstill: None,
+            output_every: default_output(),
+            record: Vec::new(),
+            statistics: None,
+        }
+    }
+}
+
 fn default_output() -> Value {
     Value::Number(0.01)
 }

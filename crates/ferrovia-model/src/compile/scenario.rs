@@ -44,8 +44,11 @@ pub fn compile_scenario(
                 ([], [only]) => only.to_string(),
                 ([], []) => {
                     return Err(fail(
-                        Diagnostic::error("scenarios", "the model declares no scenarios")
-                            .hint("add a `scenarios:` section, see models/two-axle-wagon.yaml"),
+                        Diagnostic::error("scenarios", "the model declares no scenarios").hint(
+                            "add a `scenarios:` section (see models/two-axle-wagon.yaml), \
+                                 or pass `--t-end SECONDS` to `simulate` for the free motion \
+                                 from the zero state",
+                        ),
                     ));
                 }
                 _ => {
