@@ -605,41 +605,18 @@ mod tests {
     /// velocities; both wheels.
     #[test]
     fn the_element_on_cone_profiles_gives_the_cone_forces() {
-        use crate::elements::rail::{Rail, Side};
+        use crate::elements::rail::Side;
         use crate::elements::testing::{Rng, Stage};
-        use crate::elements::wheel_rail::{WheelRail, WheelRailParams};
         let (lam, r_rail) = (0.025, 0.05);
         let t = centred_cone_table(lam, r_rail);
         let b0 = t.lookup(0.0).wheels[0].offset[1];
-        let element = |side: Side, geometry: ContactGeometry| {
-            let p = WheelRailParams {
-                wheelset: 0,
-                side,
-                b0,
-                r0: R0,
-                rail: Rail {
-                    speed: 30.0,
-                    offset: 0.0,
-                    vertical: None,
-                    alignment: None,
-                    cross_level: None,
-                    b_c: 0.75,
-                },
-                geometry,
-                g: crate::laws::g_worn_tread(R0),
-                static_load: 60e3,
-                e: E,
-                nu: 0.25,
-                mu: 0.3,
-            };
-            WheelRail::new("w".into(), &p).expect("element")
-        };
         let table = ProfileTable::new(t, R0, b0, E, 0.25).expect("geometry");
         let cone = Cone::new(lam, R0, r_rail, E, 0.25).expect("cone");
         let mut rng = Rng::new(16);
         let (on_table, on_cone) = (
-            [Side::Left, Side::Right].map(|s| element(s, ContactGeometry::Profiles(table.clone()))),
-            [Side::Left, Side::Right].map(|s| element(s, ContactGeometry::Cone(cone))),
+            [Side::Left, Side::Right]
+                .map(|s| element_on(ContactGeometry::Profiles(table.clone()), b0, s)),
+            [Side::Left, Side::Right].map(|s| element_on(ContactGeometry::Cone(cone), b0, s)),
         );
         // Worst |difference|/N of N, Q, Y, T_x, T_y, M_z and the force, at
         // y = 0 and at |y| <= 0.2 mm.
